@@ -1,0 +1,99 @@
+"""Command line: a thin layer over the Python API (contract 2 of ARCHITECTURE.md).
+
+Exit codes: 0 success, 1 internal failure, 2 bad input or usage (one line on stderr,
+never a traceback unless ``--debug``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+
+from . import __version__
+from .errors import SkinmixerError
+
+
+class _ArgumentParser(argparse.ArgumentParser):
+    def error(self, message):   # one line, exit 2 (argparse's default prints usage too)
+        raise _UsageError(f"{self.prog}: {message}")
+
+
+class _UsageError(Exception):
+    pass
+
+
+class _TextFormatter(logging.Formatter):
+    def format(self, record):
+        return f"skinmixer: {record.levelname.lower()}: {record.getMessage()}"
+
+
+class _JsonFormatter(logging.Formatter):
+    def format(self, record):
+        return json.dumps({"level": record.levelname.lower(), "logger": record.name, "message": record.getMessage()})
+
+
+def _configure_logging(quiet: bool, fmt: str):
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(_JsonFormatter() if fmt == "json" else _TextFormatter())
+    root = logging.getLogger("skinmixer")
+    root.handlers[:] = [handler]
+    root.setLevel(logging.ERROR if quiet else logging.INFO)
+    root.propagate = False
+
+
+def _cmd_info(args) -> int:
+    from .gltf import read
+    from .info import format_info, model_info
+
+    info = model_info(read(args.model))
+    print(json.dumps(info, indent=2) if args.json else format_info(info))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _ArgumentParser(prog="skinmixer", description="Mix rigged, skinned, animated glb characters.")
+    p.add_argument("--version", action="version", version=f"skinmixer {__version__}")
+    p.add_argument("--quiet", action="store_true", help="print only errors")
+    p.add_argument("--log-format", choices=["text", "json"], default="text", help="stderr message format")
+    p.add_argument("--debug", action="store_true", help="show tracebacks of internal failures")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_ArgumentParser)
+    info = sub.add_parser("info", help="joint tree, clips and mesh statistics of a glb / gltf")
+    info.add_argument("model", metavar="MODEL.glb")
+    info.add_argument("--json", action="store_true", help="print JSON instead of text")
+    info.set_defaults(run=_cmd_info)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except _UsageError as e:
+        print(str(e), file=sys.stderr)
+        return 2
+    except SystemExit as e:   # --help / --version
+        return int(e.code or 0)
+    if not getattr(args, "run", None):
+        parser.print_help(sys.stderr)
+        return 2
+    _configure_logging(args.quiet, args.log_format)
+    try:
+        return args.run(args)
+    except SkinmixerError as e:
+        print(f"skinmixer: error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("skinmixer: interrupted", file=sys.stderr)
+        return 130
+    except Exception as e:   # an internal failure: still one line unless --debug
+        if args.debug:
+            raise
+        print(f"skinmixer: internal error: {e.__class__.__name__}: {e} (rerun with --debug for details)",
+              file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,191 @@
+"""CPU reference skinning: clip sampling, forward kinematics, LBS and DQS.
+
+Used by tests, by the quality metrics of the report, and to pose meshes inside the
+pipeline. Everything is vectorized numpy.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .model import Clip, Model, MorphTrack, Skeleton, Skin, Track
+from .transforms import (invert_affine, matrix_to_quat, quat_mul, quat_normalize, quat_to_matrix, slerp,
+                         trs_to_matrix)
+
+
+def sample_track(track: Track | MorphTrack, times) -> np.ndarray:
+    """Values of a track at ``times``.
+
+    Parameters
+    ----------
+    track : Track or MorphTrack
+    times : (N,) float
+
+    Returns
+    -------
+    (N, C) float64. Outside the keyed range the first / last value holds (glTF clamps).
+    Rotations are slerped (LINEAR) and renormalized (CUBICSPLINE).
+    """
+    t = np.atleast_1d(np.asarray(times, dtype=np.float64))
+    key = track.times
+    rotation = getattr(track, "path", None) == "rotation"
+    cubic = track.interpolation == "CUBICSPLINE"
+    vals = track.values[:, 1] if cubic else track.values
+    if key.size == 1:
+        return np.repeat(vals[:1], t.size, axis=0).astype(np.float64)
+    tc = np.clip(t, key[0], key[-1])
+    i = np.clip(np.searchsorted(key, tc, side="right") - 1, 0, key.size - 2)
+    dt = key[i + 1] - key[i]
+    u = (tc - key[i]) / dt
+    if track.interpolation == "STEP":
+        out = vals[np.where(tc >= key[-1], key.size - 1, i)]
+    elif cubic:
+        s, s2, s3 = u[:, None], u[:, None] ** 2, u[:, None] ** 3
+        p0, p1 = vals[i], vals[i + 1]
+        m0 = track.values[i, 2] * dt[:, None]
+        m1 = track.values[i + 1, 0] * dt[:, None]
+        out = ((2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * m0
+               + (-2 * s3 + 3 * s2) * p1 + (s3 - s2) * m1)
+        if rotation:
+            out = quat_normalize(out)
+    elif rotation:
+        out = slerp(vals[i], vals[i + 1], u)
+    else:
+        out = vals[i] + (vals[i + 1] - vals[i]) * u[:, None]
+    return np.asarray(out, dtype=np.float64)
+
+
+def local_poses(skeleton: Skeleton, clip: Clip | None, times) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Local TRS of every joint at ``times``.
+
+    Returns
+    -------
+    T : (N, J, 3), R : (N, J, 4), S : (N, J, 3); joints without a track keep their rest value.
+    """
+    t = np.atleast_1d(np.asarray(times, dtype=np.float64))
+    n = t.size
+    T = np.repeat(skeleton.translations[None], n, axis=0)
+    R = np.repeat(skeleton.rotations[None], n, axis=0)
+    S = np.repeat(skeleton.scales[None], n, axis=0)
+    if clip is not None:
+        for tr in clip.tracks:
+            target = {"translation": T, "rotation": R, "scale": S}[tr.path]
+            target[:, tr.joint] = sample_track(tr, t)
+    return T, R, S
+
+
+def global_transforms(skeleton: Skeleton, T: np.ndarray, R: np.ndarray, S: np.ndarray) -> np.ndarray:
+    """Forward kinematics.
+
+    Parameters
+    ----------
+    T, R, S : (..., J, 3), (..., J, 4), (..., J, 3) local TRS
+
+    Returns
+    -------
+    (..., J, 4, 4) global joint transforms. Joints are processed level by level
+    (parents precede children in a Skeleton), one matrix product per depth.
+    """
+    local = trs_to_matrix(T, R, S)
+    out = local.copy()
+    depth = skeleton.depths()
+    for d in range(1, int(depth.max(initial=0)) + 1):
+        idx = np.nonzero(depth == d)[0]
+        out[..., idx, :, :] = out[..., skeleton.parents[idx], :, :] @ local[..., idx, :, :]
+    return out
+
+
+def skinning_matrices(skeleton: Skeleton, G: np.ndarray) -> np.ndarray:
+    """(..., J, 4, 4) joint matrices ``G @ inv(bind)`` that map bind space to posed space."""
+    return G @ invert_affine(skeleton.bind_matrices)
+
+
+def lbs(positions: np.ndarray, skin: Skin, M: np.ndarray) -> np.ndarray:
+    """Linear blend skinning.
+
+    Parameters
+    ----------
+    positions : (V, 3) bind-space positions
+    skin : Skin with (V, K) joints and weights
+    M : (J, 4, 4) skinning matrices
+
+    Returns
+    -------
+    (V, 3) posed positions.
+    """
+    blend = np.einsum("vk,vkij->vij", skin.weights, M[skin.joints])
+    return np.einsum("vij,vj->vi", blend[:, :3, :3], positions) + blend[:, :3, 3]
+
+
+def _dual_quaternions(M: np.ndarray):
+    """Rotation quaternion, translation quaternion and stretch of (J, 4, 4) affine matrices.
+
+    ``A = R @ U`` (polar decomposition), so scale / shear ``U`` applies in bind space
+    before the rigid part, as in Kavan et al. 2007, section 4.
+    """
+    A = M[:, :3, :3]
+    u, _, vt = np.linalg.svd(A)
+    rot = u @ vt
+    flip = np.linalg.det(rot) < 0
+    if flip.any():   # a reflection: keep a proper rotation, push the sign into the stretch
+        u[flip, :, -1] *= -1
+        rot = u @ vt
+    stretch = np.swapaxes(rot, -1, -2) @ A
+    qr = matrix_to_quat(rot)
+    t = np.concatenate([M[:, :3, 3], np.zeros((M.shape[0], 1))], axis=1)
+    qd = 0.5 * quat_mul(t, qr)
+    return qr, qd, stretch
+
+
+def dqs(positions: np.ndarray, skin: Skin, M: np.ndarray) -> np.ndarray:
+    """Dual quaternion skinning with the antipodality fix.
+
+    Parameters and returns as :func:`lbs`. Each influence's quaternion is flipped into
+    the hemisphere of the vertex's strongest influence before blending, so blends never
+    take the long way round.
+    """
+    qr, qd, stretch = _dual_quaternions(M)
+    j, w = skin.joints, skin.weights
+    r, d = qr[j], qd[j]                                   # (V, K, 4)
+    sign = np.where(np.sum(r * r[:, :1], axis=-1) < 0, -1.0, 1.0)
+    ww = (w * sign)[..., None]
+    br, bd = (ww * r).sum(axis=1), (ww * d).sum(axis=1)
+    n = np.linalg.norm(br, axis=1, keepdims=True)
+    br, bd = br / n, bd / n
+    p = np.einsum("vk,vkij,vj->vi", w, stretch[j], positions)
+    # rotate p by br, then translate by 2 * bd * conj(br)
+    rp = np.einsum("vij,vj->vi", quat_to_matrix(br), p)
+    conj = br * np.array([-1.0, -1.0, -1.0, 1.0])
+    trans = 2.0 * quat_mul(bd, conj)[:, :3]
+    return rp + trans
+
+
+def morph_weights(model: Model, clip: Clip | None, time: float) -> np.ndarray:
+    """(M,) morph-target weights at ``time`` (defaults where the clip has no track)."""
+    w = np.array([t.weight for t in model.mesh.morph_targets], dtype=np.float64)
+    if clip is not None:
+        for tr in clip.morph_tracks:
+            w[tr.targets] = sample_track(tr, [time])[0]
+    return w
+
+
+def pose(model: Model, clip: Clip | str | None = None, time: float = 0.0, method: str = "lbs") -> np.ndarray:
+    """Posed vertex positions (V, 3) of ``model`` at ``time`` of ``clip``.
+
+    ``clip`` None poses the rest pose (the skeleton's rest TRS). Morph targets are
+    applied in bind space before skinning. ``method`` is ``"lbs"`` or ``"dqs"``.
+    """
+    if isinstance(clip, str):
+        clip = model.clip(clip)
+    T, R, S = local_poses(model.skeleton, clip, [time])
+    M = skinning_matrices(model.skeleton, global_transforms(model.skeleton, T, R, S)[0])
+    p = model.mesh.positions
+    if model.mesh.morph_targets:
+        w = morph_weights(model, clip, time)
+        if np.any(w):
+            p = p + np.einsum("m,mvi->vi", w, np.stack([t.positions for t in model.mesh.morph_targets]))
+    if method == "lbs":
+        return lbs(p, model.skin, M)
+    if method == "dqs":
+        return dqs(p, model.skin, M)
+    raise ValueError(f"unknown skinning method {method!r} (lbs or dqs)")

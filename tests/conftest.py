@@ -1,0 +1,54 @@
+"""Shared fixtures: the real assets, the Khronos validator, Blender."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+ASSETS = Path(os.environ.get("SKINMIXER_ASSETS", ROOT.parent / "shared" / "assets"))
+VALIDATOR = ROOT / "tools" / "validator"
+ASSET_NAMES = ["beetle_bot", "cesium_man", "fox", "mannequiny", "quadruped_robot", "rigged_figure",
+               "rigged_simple", "robot_expressive", "simple_skin"]
+
+
+def asset(name: str) -> Path:
+    """Path of a real asset; skips the test (with the reason) when the folder is absent."""
+    p = ASSETS / f"{name}.glb"
+    if not p.exists():
+        pytest.skip(f"real assets not found at {ASSETS} (set SKINMIXER_ASSETS)")
+    return p
+
+
+@pytest.fixture(params=ASSET_NAMES)
+def any_asset(request) -> Path:
+    return asset(request.param)
+
+
+def validate(*paths) -> list[dict]:
+    """Khronos glTF-Validator reports (one dict per file).
+
+    Skips when Node.js is absent; fails when Node is there but the validator is not
+    installed (``npm ci`` in tools/validator), so CI cannot silently skip it.
+    """
+    if shutil.which("node") is None:
+        pytest.skip("node not found: the Khronos glTF validator cannot run")
+    if not (VALIDATOR / "node_modules" / "gltf-validator").exists():
+        pytest.fail(f"gltf-validator is not installed: run `npm ci` in {VALIDATOR}")
+    r = subprocess.run(["node", str(VALIDATOR / "validate.js"), "--json", *map(str, paths)],
+                       capture_output=True, text=True, timeout=300)
+    if r.returncode == 2:
+        pytest.fail(f"validator failed: {r.stderr}")
+    return [json.loads(line) for line in r.stdout.splitlines() if line.strip()]
+
+
+def assert_valid(*paths):
+    """Zero validator errors for every file."""
+    for rep in validate(*paths):
+        errors = [m for m in rep["messages"] if m["severity"] == 0]
+        assert rep["errors"] == 0, f"{rep['file']}: {errors[:5]}"
