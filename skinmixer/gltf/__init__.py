@@ -1,6 +1,6 @@
 """glTF 2.0 input and output, kept apart from the algorithms."""
 
-from .read import read
-from .write import write, to_glb_bytes
+from .reader import read
+from .writer import to_glb_bytes, write
 
 __all__ = ["read", "write", "to_glb_bytes"]

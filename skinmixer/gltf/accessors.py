@@ -80,7 +80,7 @@ def read_accessor(doc: Document, index, pointer: str, types: tuple[str, ...],
     if ctype not in COMPONENTS:
         raise doc.error(f"{where}.componentType", f"{ctype} is not a glTF component type")
     atype = acc.get("type")
-    if atype not in WIDTH:
+    if not isinstance(atype, str) or atype not in WIDTH:
         raise doc.error(f"{where}.type", f"{atype!r} is not a glTF accessor type")
     norm = acc.get("normalized", False)
     if not isinstance(norm, bool):

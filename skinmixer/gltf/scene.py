@@ -117,4 +117,6 @@ def read_nodes(doc: Document) -> NodeGraph:
         p = int(parents[i])
         world[i] = local[i] if p < 0 else world[p] @ local[i]
         stack.extend(reversed(children[i]))
+        if not np.isfinite(world[i]).all():
+            raise doc.error(f"nodes[{i}]", "global transform overflows (transforms too large)")
     return NodeGraph(parents, children, T, R, S, order, world)

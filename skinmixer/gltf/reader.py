@@ -72,7 +72,8 @@ def read(path) -> Model:
     """
     doc = load_document(path)
     try:
-        return _Reader(doc).model()
+        with np.errstate(all="ignore"):   # overflow is detected and reported, not warned about
+            return _Reader(doc).model()
     except (GltfError, RecursionError, MemoryError) as e:
         if isinstance(e, GltfError):
             raise
@@ -122,7 +123,9 @@ class _Reader:
         self.skeleton = skeleton
         mesh, skin = self._geometry(mesh_nodes)
         clips = self._clips()
-        return Model(Path(doc.path).stem, mesh, skeleton, skin, clips, self.materials_out)
+        model = Model(Path(doc.path).stem, mesh, skeleton, skin, clips, self.materials_out)
+        _check_finite(doc, model)
+        return model
 
     def _read_skin(self, k: int, skin: dict, scene: set):
         doc = self.doc
@@ -249,6 +252,8 @@ class _Reader:
                     bind[k], have[k] = inv[m], True
         for k, n in enumerate(self.order):
             if not have[k]:
+                if not _invertible(g.world[n]):
+                    raise self.doc.error(f"nodes[{n}]", "a joint outside every skin has a zero scale at rest")
                 bind[k] = g.world[n]
         names, used = [], set()
         for k, n in enumerate(self.order):
@@ -279,6 +284,8 @@ class _Reader:
             bad = joints[int(np.argmax(off))]
             raise UnsupportedError(self.doc.path, f"skins[{k_skin}].inverseBindMatrices",
                                    f"disagrees with another skin on the bind pose of nodes[{bad}]")
+        if np.abs(ref - np.eye(4)).max() <= 1e-9 * scale:
+            return np.eye(4)   # the usual case; skip the float noise of bind @ ibm
         return ref
 
     def _geometry(self, mesh_nodes: list[int]):
@@ -302,6 +309,9 @@ class _Reader:
                     self.warn(f"static{n}", f"nodes[{n}] is a mesh outside the skeleton and not skinned: dropped")
                     continue
                 b = self.jindex[bone]
+                if not (_invertible(g.world[bone]) and _invertible(g.world[n])):
+                    self.warn(f"zero{n}", f"nodes[{n}] has a zero scale (an invisible mesh): dropped")
+                    continue
                 xform = self.skeleton.bind_matrices[b] @ invert_affine(g.world[bone]) @ g.world[n]
                 joint_map = None
             n_mesh_targets = self._mesh_targets(mesh, m_index)
@@ -691,6 +701,27 @@ class _Reader:
                 values = values / n[:, None]
         cache[key] = (times, values, interp)
         return cache[key]
+
+
+def _invertible(m: np.ndarray) -> bool:
+    a = m[:3, :3]
+    scale = np.abs(a).max()
+    return bool(scale > 0 and abs(np.linalg.det(a)) > 1e-12 * scale ** 3)
+
+
+def _check_finite(doc: Document, model: Model):
+    """Finite inputs can still overflow once combined (huge scales times huge offsets)."""
+    mesh, sk = model.mesh, model.skeleton
+    arrays = [("mesh positions", mesh.positions), ("joint transforms", sk.translations),
+              ("joint transforms", sk.scales), ("bind matrices", sk.bind_matrices)]
+    arrays += [("normals", mesh.normals)] if mesh.normals is not None else []
+    arrays += [("morph targets", t.positions) for t in mesh.morph_targets]
+    arrays += [(f"animation {c.name!r}", t.values) for c in model.clips for t in c.tracks]
+    for what, a in arrays:
+        if not np.isfinite(a).all():
+            raise GltfError(doc.path, "", f"{what} overflow when combined with the node transforms")
+    if not np.isfinite(invert_affine(sk.bind_matrices)).all():
+        raise GltfError(doc.path, "", "bind matrices overflow when inverted")
 
 
 def _fold_track(values, path, matrix, rot, scale, interp):

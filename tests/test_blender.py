@@ -1,0 +1,49 @@
+"""A real client: Blender 3.4 imports what we write (bones, vertex groups, actions, pose)."""
+
+import json
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+from conftest import asset
+from skinmixer.gltf import read, write
+from skinmixer.skinning import pose
+
+SCRIPT = Path(__file__).parent / "blender" / "inspect_glb.py"
+
+
+def _blender(glb, out, clip, time):
+    exe = shutil.which("blender")
+    if exe is None:
+        pytest.skip("blender not installed (apt-get install blender python3-numpy); .ci/run installs it")
+    r = subprocess.run([exe, "-b", "--factory-startup", "--python-exit-code", "1", "--python", str(SCRIPT), "--",
+                        str(glb), str(out), clip, str(time)], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    return json.loads(Path(out).read_text())
+
+
+@pytest.mark.parametrize("name,clip,time", [("cesium_man", "", 1.0), ("fox", "Walk", 0.5)])
+def test_blender_imports_our_output(tmp_path, name, clip, time):
+    m = read(asset(name))
+    clip = next(c.name for c in m.clips if c.name.startswith(clip))
+    glb = tmp_path / f"{name}.glb"
+    write(m, glb)
+    info = _blender(glb, tmp_path / "info.json", clip, time)
+    assert set(info["bones"]) == set(m.skeleton.names)
+    for j, name_ in enumerate(m.skeleton.names):
+        p = m.skeleton.parents[j]
+        assert info["bones"][name_] == (m.skeleton.names[p] if p >= 0 else None)
+    weighted = {m.skeleton.names[j] for j in np.unique(m.skin.joints[m.skin.weights > 0])}
+    assert weighted <= set(info["vertex_groups"])
+    assert all(any(a.startswith(c.name) for a in info["actions"]) for c in m.clips)
+    # Blender's evaluated mesh against our CPU LBS, as point sets (Blender reorders vertices).
+    ours = pose(m, clip, time)
+    theirs = np.array(info["posed"])
+    diag = np.linalg.norm(np.ptp(ours, axis=0))
+    d1 = cKDTree(ours).query(theirs)[0].max() / diag
+    d2 = cKDTree(theirs).query(ours)[0].max() / diag
+    assert max(d1, d2) < 1e-4, (d1, d2)

@@ -1,0 +1,74 @@
+"""CPU skinning: LBS / DQS agreement, rest pose, clip sampling."""
+
+import numpy as np
+import pytest
+
+from conftest import asset
+from skinmixer.gltf import read
+from skinmixer.model import Skin, Track
+from skinmixer.skinning import dqs, global_transforms, lbs, local_poses, pose, sample_track, skinning_matrices
+from skinmixer.transforms import quat_normalize, trs_to_matrix
+
+
+@pytest.mark.parametrize("name", ["beetle_bot", "cesium_man", "fox", "mannequiny", "robot_expressive"])
+def test_lbs_equals_dqs_for_single_influence(name):
+    m = read(asset(name))
+    single = m.skin.weights[:, 0] > 1 - 1e-12
+    assert single.any()
+    diag = np.linalg.norm(np.ptp(pose(m), axis=0))
+    for clip in m.clips[:3]:
+        for t in np.linspace(clip.start, clip.end, 4):
+            a, b = pose(m, clip, t, "lbs"), pose(m, clip, t, "dqs")
+            assert np.abs(a[single] - b[single]).max() / diag < 1e-9
+            assert np.isfinite(a).all() and np.isfinite(b).all()
+
+
+def test_rest_pose_equals_bind_when_rest_is_bind():
+    m = read(asset("fox"))        # its rest pose is its bind pose
+    diag = np.linalg.norm(np.ptp(m.mesh.positions, axis=0))
+    assert np.abs(pose(m) - m.mesh.positions).max() / diag < 1e-6
+
+
+def test_dqs_keeps_volume_where_lbs_collapses():
+    """Two bones, the second twisted 180 degrees: LBS collapses the midpoint, DQS does not."""
+    p = np.array([[1.0, 0.5, 0.0]])
+    skin = Skin(np.array([[0, 1]]), np.array([[0.5, 0.5]]))
+    M = np.stack([np.eye(4), trs_to_matrix([0, 0, 0], [0, np.sin(np.pi / 2 * 0.999), 0, np.cos(np.pi / 2 * 0.999)], [1, 1, 1])])
+    assert np.linalg.norm(lbs(p, skin, M)[0, [0, 2]]) < 0.01
+    assert np.linalg.norm(dqs(p, skin, M)[0, [0, 2]]) > 0.99
+
+
+def test_dqs_antipodality_fix():
+    """Rotations of 170 and 190 degrees about z come out of their matrices in opposite
+    quaternion hemispheres; blended 50/50 they must give 180 degrees, not identity."""
+    def rz(deg):
+        h = np.radians(deg) / 2
+        return trs_to_matrix([0, 0, 0], [0, 0, np.sin(h), np.cos(h)], [1, 1, 1])
+    p = np.array([[1.0, 0.0, 0.0]])
+    skin = Skin(np.array([[0, 1]]), np.array([[0.5, 0.5]]))
+    assert np.allclose(dqs(p, skin, np.stack([rz(170), rz(190)])), [[-1, 0, 0]], atol=1e-9)
+
+
+def test_sample_track_clamps_and_interpolates():
+    tr = Track(0, "translation", np.array([1.0, 2.0]), np.array([[0.0, 0, 0], [2.0, 4, 6]]))
+    out = sample_track(tr, [0.0, 1.0, 1.5, 2.0, 9.0])
+    assert np.allclose(out, [[0, 0, 0], [0, 0, 0], [1, 2, 3], [2, 4, 6], [2, 4, 6]])
+    step = Track(0, "translation", tr.times, tr.values, "STEP")
+    assert np.allclose(sample_track(step, [1.99, 2.0]), [[0, 0, 0], [2, 4, 6]])
+    # Cubic Hermite with zero tangents: smoothstep between the keys.
+    cub = Track(0, "scale", tr.times, np.stack([np.zeros((2, 3)), tr.values, np.zeros((2, 3))], axis=1), "CUBICSPLINE")
+    assert np.allclose(sample_track(cub, [1.25]), tr.values[1] * (3 * 0.25 ** 2 - 2 * 0.25 ** 3))
+
+
+def test_forward_kinematics_matches_naive():
+    m = read(asset("mannequiny"))
+    T, R, S = local_poses(m.skeleton, m.clips[0], [0.5])
+    G = global_transforms(m.skeleton, T, R, S)[0]
+    L = trs_to_matrix(T[0], R[0], S[0])
+    for j in range(m.skeleton.n_joints):
+        naive, k = np.eye(4), j
+        while k >= 0:
+            naive = L[k] @ naive
+            k = m.skeleton.parents[k]
+        assert np.allclose(G[j], naive)
+    assert skinning_matrices(m.skeleton, G).shape == (m.skeleton.n_joints, 4, 4)
