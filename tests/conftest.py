@@ -11,7 +11,19 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-ASSETS = Path(os.environ.get("SKINMIXER_ASSETS", ROOT.parent / "shared" / "assets"))
+
+
+def _find_assets() -> Path:
+    """``$SKINMIXER_ASSETS``, else the nearest ``shared/assets`` beside the clone or above it."""
+    if os.environ.get("SKINMIXER_ASSETS"):
+        return Path(os.environ["SKINMIXER_ASSETS"])
+    for up in ROOT.parents:
+        if (up / "shared" / "assets").is_dir():
+            return up / "shared" / "assets"
+    return ROOT.parent / "shared" / "assets"
+
+
+ASSETS = _find_assets()
 VALIDATOR = ROOT / "tools" / "validator"
 ASSET_NAMES = ["beetle_bot", "cesium_man", "fox", "mannequiny", "quadruped_robot", "rigged_figure",
                "rigged_simple", "robot_expressive", "simple_skin"]
