@@ -46,4 +46,5 @@ def test_blender_imports_our_output(tmp_path, name, clip, time):
     diag = np.linalg.norm(np.ptp(ours, axis=0))
     d1 = cKDTree(ours).query(theirs)[0].max() / diag
     d2 = cKDTree(theirs).query(ours)[0].max() / diag
+    print(f"blender vs CPU LBS, {name}: {max(d1, d2):.2e} of the bbox diagonal")
     assert max(d1, d2) < 1e-4, (d1, d2)

@@ -45,6 +45,7 @@ class Document:
         self.json = gltf
         self.buffers = buffers
         self.base: Path | None = None   # folder of a .gltf, for its relative files
+        self._arrays: dict[str, list] = {}   # top-level arrays already checked
 
     # -- errors and typed field access -------------------------------------------------
     def error(self, pointer: str, message: str) -> GltfError:
@@ -52,12 +53,15 @@ class Document:
 
     def array(self, name: str) -> list:
         """Top-level array ``name`` (empty if absent); each element must be an object."""
+        if name in self._arrays:
+            return self._arrays[name]
         value = self.json.get(name, [])
         if not isinstance(value, list):
             raise self.error(name, "must be an array")
         for i, item in enumerate(value):
             if not isinstance(item, dict):
                 raise self.error(f"{name}[{i}]", "must be an object")
+        self._arrays[name] = value
         return value
 
     def get(self, name: str, index, pointer: str) -> dict:
