@@ -52,17 +52,34 @@ def _cmd_info(args) -> int:
     return 0
 
 
+def _cmd_samples(args) -> int:
+    from .samples import generate
+
+    for path in generate(args.out, args.sheet):
+        logging.getLogger("skinmixer").info("wrote %s", path)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _ArgumentParser(prog="skinmixer", description="Mix rigged, skinned, animated glb characters.")
     p.add_argument("--version", action="version", version=f"skinmixer {__version__}")
-    p.add_argument("--quiet", action="store_true", help="print only errors")
-    p.add_argument("--log-format", choices=["text", "json"], default="text", help="stderr message format")
-    p.add_argument("--debug", action="store_true", help="show tracebacks of internal failures")
+    # The global options work before or after the command name.
+    common = argparse.ArgumentParser(add_help=False)
+    for parser, default in ((p, None), (common, argparse.SUPPRESS)):
+        parser.add_argument("--quiet", action="store_true", default=default or False, help="print only errors")
+        parser.add_argument("--log-format", choices=["text", "json"], default=default or "text",
+                            help="stderr message format")
+        parser.add_argument("--debug", action="store_true", default=default or False,
+                            help="show tracebacks of internal failures")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_ArgumentParser)
-    info = sub.add_parser("info", help="joint tree, clips and mesh statistics of a glb / gltf")
+    info = sub.add_parser("info", parents=[common], help="joint tree, clips and mesh statistics of a glb / gltf")
     info.add_argument("model", metavar="MODEL.glb")
     info.add_argument("--json", action="store_true", help="print JSON instead of text")
     info.set_defaults(run=_cmd_info)
+    samples = sub.add_parser("samples", parents=[common], help="write the generated sample characters and demo recipes")
+    samples.add_argument("--out", default="sample_assets", metavar="DIR", help="output folder (default sample_assets)")
+    samples.add_argument("--sheet", metavar="PNG", help="also render a contact sheet (needs the viewer extra)")
+    samples.set_defaults(run=_cmd_samples)
     return p
 
 
