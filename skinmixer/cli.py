@@ -52,6 +52,39 @@ def _cmd_info(args) -> int:
     return 0
 
 
+def recipe_from_args(args):
+    """The recipe named on the command line: a ``*.mix.json`` file, or the inline form."""
+    from .recipe import RecipeError, inline_recipe, load_recipe
+
+    inputs = args.inputs
+    if len(inputs) == 1 and inputs[0].endswith(".json"):
+        if args.replace or args.attach or args.remove or args.detach or args.scale:
+            raise RecipeError("command line", "", "give either a recipe file or inline actions, not both")
+        return load_recipe(inputs[0])
+    if any(i.endswith(".json") for i in inputs):
+        raise RecipeError("command line", "", "a recipe file must be the only input")
+    return inline_recipe(inputs, args.replace, args.attach, args.remove, args.detach, args.include_parent, args.scale)
+
+
+def _add_recipe_arguments(p):
+    p.add_argument("inputs", nargs="+", metavar="RECIPE.mix.json | MODEL.glb ...",
+                   help="a recipe file, or the models of an inline recipe (named by their file stems)")
+    p.add_argument("--replace", action="append", default=[], metavar="M:J=M:J", help="inline: replace TARGET by SOURCE")
+    p.add_argument("--attach", action="append", default=[], metavar="M:J=M:J", help="inline: attach SOURCE at TARGET")
+    p.add_argument("--remove", action="append", default=[], metavar="M:J", help="inline: remove a subtree")
+    p.add_argument("--detach", action="append", default=[], metavar="M:J", help="inline: keep only a subtree")
+    p.add_argument("--include-parent", action="store_true", help="inline: fuse the source's parent instead")
+    p.add_argument("--scale", action="append", default=[], metavar="M=S|auto", help="inline: scale a model")
+
+
+def _cmd_plan(args) -> int:
+    from .plan import format_plan, make_plan, plan_json
+
+    plan = make_plan(recipe_from_args(args))
+    print(json.dumps(plan_json(plan), indent=2) if args.json else format_plan(plan))
+    return 0
+
+
 def _cmd_samples(args) -> int:
     from .samples import generate
 
@@ -76,6 +109,10 @@ def build_parser() -> argparse.ArgumentParser:
     info.add_argument("model", metavar="MODEL.glb")
     info.add_argument("--json", action="store_true", help="print JSON instead of text")
     info.set_defaults(run=_cmd_info)
+    plan = sub.add_parser("plan", parents=[common], help="output skeleton and bone maps of a recipe (no geometry)")
+    _add_recipe_arguments(plan)
+    plan.add_argument("--json", action="store_true", help="print JSON instead of text")
+    plan.set_defaults(run=_cmd_plan)
     samples = sub.add_parser("samples", parents=[common], help="write the generated sample characters and demo recipes")
     samples.add_argument("--out", default="sample_assets", metavar="DIR", help="output folder (default sample_assets)")
     samples.add_argument("--sheet", metavar="PNG", help="also render a contact sheet (needs the viewer extra)")

@@ -146,3 +146,13 @@ def invert_affine(m: np.ndarray) -> np.ndarray:
     out[..., :3, 3] = -np.einsum("...ij,...j->...i", inv, m[..., :3, 3])
     out[..., 3, 3] = 1.0
     return out
+
+
+def euler_to_quat(deg) -> np.ndarray:
+    """Quaternions (..., 4) of XYZ Euler angles in degrees (..., 3), x applied first."""
+    a = np.radians(np.asarray(deg, dtype=np.float64)) / 2
+    z = np.zeros_like(a[..., 0])
+    qx = np.stack([np.sin(a[..., 0]), z, z, np.cos(a[..., 0])], -1)
+    qy = np.stack([z, np.sin(a[..., 1]), z, np.cos(a[..., 1])], -1)
+    qz = np.stack([z, z, np.sin(a[..., 2]), np.cos(a[..., 2])], -1)
+    return quat_normalize(quat_mul(qz, quat_mul(qy, qx)))

@@ -19,7 +19,7 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
 from ..model import Clip, Skeleton, Skin, Track
-from ..transforms import quat_mul, quat_normalize
+from ..transforms import euler_to_quat, quat_normalize
 
 FPS = 30
 
@@ -125,15 +125,6 @@ def heat_weights(V: np.ndarray, F: np.ndarray, rig: Rig, allowed: np.ndarray, ri
     return Skin(j.astype(np.int64), w)
 
 
-def euler(deg) -> np.ndarray:
-    """Quaternion of XYZ Euler angles in degrees (x applied first), (..., 3) -> (..., 4)."""
-    a = np.radians(np.asarray(deg, dtype=np.float64)) / 2
-    qx = np.stack([np.sin(a[..., 0]), 0 * a[..., 0], 0 * a[..., 0], np.cos(a[..., 0])], -1)
-    qy = np.stack([0 * a[..., 1], np.sin(a[..., 1]), 0 * a[..., 1], np.cos(a[..., 1])], -1)
-    qz = np.stack([0 * a[..., 2], 0 * a[..., 2], np.sin(a[..., 2]), np.cos(a[..., 2])], -1)
-    return quat_normalize(quat_mul(qz, quat_mul(qy, qx)))
-
-
 def keyed_clip(name: str, rig: Rig, duration: float, rotations: dict, root_translation=None,
                root: str | None = None, loop: bool = True) -> Clip:
     """A clip keyed at 30 keys per second.
@@ -151,7 +142,7 @@ def keyed_clip(name: str, rig: Rig, duration: float, rotations: dict, root_trans
     tracks = []
     for jname, f in rotations.items():
         j = rig.names.index(jname)
-        q = euler(f(phase))
+        q = euler_to_quat(f(phase))
         if loop:
             q[-1] = q[0]
         q = np.round(q, 7)   # keys on a fixed grid: the same on every machine

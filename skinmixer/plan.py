@@ -1,0 +1,408 @@
+"""The mix plan: prepared inputs, the output skeleton S_R, and bone maps B_i (paper sections 4, 5).
+
+:func:`make_plan` runs, in order: load and check the models named by the recipe;
+normalize them (rest = bind, rotation-free binds, scale); apply user poses; move each
+donor so that its fused joints land on their targets (section 4.1); decide which joints and
+which weighted geometry of each model survive; build S_R with a birth record per joint;
+and map every input joint onto S_R with a confidence (section 5).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import shortest_path
+
+from .errors import GltfError
+from .gltf import read
+from .model import Model, Skeleton
+from .normalize import height, normalize
+from .posing import apply_pose, propagate_translations, translate_joints
+from .recipe import GRAFTS, Action, JointRef, Recipe, RecipeError, base_model, check_recipe
+
+
+@dataclass
+class BoneMapOptions:
+    """Weights of the bone-to-bone similarity (paper section 5.1) and its injectivity bonus."""
+
+    geometric: float = 0.3
+    topological: float = 0.3
+    parametric: float = 0.3
+    valence: float = 0.1
+    bonus_unused: float = 0.5
+    bonus_uncertain: float = 0.1
+
+
+@dataclass
+class Origin:
+    """One input joint an output joint was made from."""
+
+    model: str
+    joint: str
+    confidence: float = 1.0
+
+
+@dataclass
+class Plan:
+    """Everything the geometry, weight and animation stages need to know about a mix.
+
+    Attributes
+    ----------
+    recipe : Recipe
+    models : {name: Model} prepared inputs (normalized, scaled, posed, positioned)
+    skeleton : Skeleton, S_R (rotation-free, rest = bind)
+    origins : per output joint, the input joints it was made from (fused joints have two)
+    kept : {model: (J_m,) bool} input joints present in S_R
+    geometry : {model: (J_m,) bool} joints whose weighted geometry survives
+    bone_maps : {model: ((J_m,) int output joint, (J_m,) float confidence)}
+    base : the receiving model; order : models in positioning order (base first)
+    """
+
+    recipe: Recipe
+    models: dict[str, Model]
+    skeleton: Skeleton
+    origins: list[list[Origin]]
+    kept: dict[str, np.ndarray]
+    geometry: dict[str, np.ndarray]
+    bone_maps: dict[str, tuple[np.ndarray, np.ndarray]]
+    base: str
+    order: list[str] = field(default_factory=list)
+
+    def output_index(self, model: str, joint: str) -> int:
+        """Output joint that input ``model:joint`` maps to (copied, fused or propagated)."""
+        return int(self.bone_maps[model][0][self.models[model].skeleton.index(joint)])
+
+
+def _subtree(children: list[list[int]], j: int) -> list[int]:
+    out, stack = [], [j]
+    while stack:
+        k = stack.pop()
+        out.append(k)
+        stack.extend(children[k])
+    return out
+
+
+def _fusion_node(sk: Skeleton, a: Action) -> int:
+    s = sk.index(a.source.joint)
+    return int(sk.parents[s]) if a.include_parent else s
+
+
+def load_models(rec: Recipe) -> dict[str, Model]:
+    """Read every model of the recipe; an unreadable file is an error naming its recipe field."""
+    models = {}
+    for name, spec in rec.models.items():
+        try:
+            models[name] = read(spec.path)
+        except GltfError as e:
+            raise RecipeError(rec.origin, f"models.{name}.path", str(e)) from None
+    return models
+
+
+def prepare_models(rec: Recipe, raw: dict[str, Model]) -> dict[str, Model]:
+    """Normalize, scale (``"auto"``: the first model's height) and pose every input."""
+    first = next(iter(rec.models))
+    out: dict[str, Model] = {}
+    ref_height = None
+    for name, spec in rec.models.items():
+        m = normalize(raw[name])
+        if spec.scale == "auto":
+            if name != first:
+                ref_height = ref_height or height(out[first])
+                h = height(m)
+                m = normalize(m, ref_height / h) if h > 0 else m
+        elif spec.scale != 1.0:
+            m = normalize(m, float(spec.scale))
+        out[name] = apply_pose(m, spec.pose)
+    return out
+
+
+def _positioning_order(rec: Recipe) -> list[str]:
+    base = base_model(rec)
+    order, frontier = [base], [base]
+    while frontier:
+        t = frontier.pop(0)
+        for a in rec.actions:
+            if a.op in GRAFTS and a.target.model == t and a.source.model not in order:
+                order.append(a.source.model)
+                frontier.append(a.source.model)
+    return order
+
+
+def position_donors(rec: Recipe, models: dict[str, Model], order: list[str]) -> dict[str, Model]:
+    """Translate each donor so its fused joints land on their (already moved) targets."""
+    out = dict(models)
+    for m in order[1:]:
+        sk = out[m].skeleton
+        kids = sk.children()
+        fixed: dict[int, np.ndarray] = {}
+        grafts = [a for a in rec.actions if a.op in GRAFTS and a.source.model == m]
+        depth = sk.depths()
+        seen: dict[int, JointRef] = {}
+        for a in sorted(grafts, key=lambda a: depth[_fusion_node(sk, a)]):
+            F = _fusion_node(sk, a)
+            if F in seen and seen[F] != a.target:
+                raise rec.error(f"actions[{a.index}].source", f"{m}:{sk.names[F]} is already fused with {seen[F]}")
+            seen[F] = a.target
+            tsk = out[a.target.model].skeleton
+            goal = tsk.bind_matrices[tsk.index(a.target.joint), :3, 3]
+            d = goal - sk.bind_matrices[F, :3, 3]
+            part = [F] + _subtree(kids, sk.index(a.source.joint))
+            for j in part:       # deeper fusion nodes come later and win inside their own part
+                fixed[j] = d
+        out[m] = translate_joints(out[m], propagate_translations(sk.parents, fixed))
+    return out
+
+
+def survival(rec: Recipe, models: dict[str, Model]) -> tuple[dict, dict]:
+    """Which joints of each model are in S_R, and which joints' weighted geometry stays."""
+    kept, geom = {}, {}
+    for m, model in models.items():
+        sk = model.skeleton
+        kids = sk.children()
+        J = sk.n_joints
+        grafts = [a for a in rec.actions if a.op in GRAFTS and a.source.model == m]
+        if grafts:
+            k = np.zeros(J, dtype=bool)
+            g = np.zeros(J, dtype=bool)
+            for a in grafts:
+                part = _subtree(kids, sk.index(a.source.joint))
+                k[part] = g[part] = True
+                k[_fusion_node(sk, a)] = True          # with include_parent: a fusion node only
+        else:
+            k = np.ones(J, dtype=bool)
+            g = np.ones(J, dtype=bool)
+        for a in rec.actions:
+            if a.target.model != m:
+                continue
+            t = sk.index(a.target.joint)
+            sub = _subtree(kids, t)
+            if a.op in ("replace", "remove"):
+                k[[j for j in sub if j != t]] = False    # the target stays as the fusion / capping joint
+                g[sub] = False
+            elif a.op == "detach":
+                outside = np.ones(J, dtype=bool)
+                outside[sub] = False
+                k[outside] = g[outside] = False
+        kept[m], geom[m] = k, g & k
+    return kept, geom
+
+
+def _output_skeleton(rec: Recipe, models: dict[str, Model], kept: dict, order: list[str]):
+    """S_R in depth-first order, unique names, birth records; and input -> output indices."""
+    out_of = {m: -np.ones(models[m].skeleton.n_joints, dtype=np.int64) for m in models}
+    fusions: dict[tuple[str, int], list[tuple[str, int]]] = {}   # target joint -> donor fusion nodes
+    for a in rec.actions:
+        if a.op in GRAFTS:
+            tsk, ssk = models[a.target.model].skeleton, models[a.source.model].skeleton
+            key = (a.target.model, tsk.index(a.target.joint))
+            node = (a.source.model, _fusion_node(ssk, a))
+            if node not in fusions.setdefault(key, []):
+                fusions[key].append(node)
+    # Names: the base keeps its own; later models get a prefix where a name is taken.
+    names_of: dict[tuple[str, int], str] = {}
+    used: set[str] = set()
+    for m in order:
+        sk = models[m].skeleton
+        for j in np.nonzero(kept[m])[0]:
+            name = sk.names[j]
+            if name in used:
+                name = f"{m}_{name}"
+                base, n = name, 1
+                while name in used:
+                    name = f"{base}.{n:03d}"
+                    n += 1
+            used.add(name)
+            names_of[(m, int(j))] = name
+    donor_nodes = {n for nodes in fusions.values() for n in nodes}
+    names, parents, pos, origins = [], [], [], []
+    base = order[0]
+    bsk = models[base].skeleton
+    starts = [(base, int(j), -1) for j in np.nonzero(kept[base])[0]
+              if bsk.parents[j] < 0 or not kept[base][bsk.parents[j]]]
+    stack = list(reversed(starts))
+    while stack:
+        m, j, parent = stack.pop()
+        sk = models[m].skeleton
+        k = len(names)
+        names.append(names_of[(m, j)])
+        parents.append(parent)
+        pos.append(sk.bind_matrices[j, :3, 3])
+        origins.append([Origin(m, sk.names[j])])
+        out_of[m][j] = k
+        children = [(m, int(c), k) for c in sk.children()[j] if kept[m][c]]
+        for dm, F in fusions.get((m, j), []):
+            out_of[dm][F] = k
+            origins[k].append(Origin(dm, models[dm].skeleton.names[F]))
+            children += [(dm, int(c), k) for c in models[dm].skeleton.children()[F] if kept[dm][c]]
+        stack.extend(reversed([c for c in children if (c[0], c[1]) not in donor_nodes]))
+    J = len(names)
+    P = np.array(pos)
+    par = np.array(parents, dtype=np.int64)
+    local = P - np.where(par[:, None] >= 0, P[np.maximum(par, 0)], 0.0)
+    bind = np.tile(np.eye(4), (J, 1, 1))
+    bind[:, :3, 3] = P
+    sk_r = Skeleton(names, par, local, np.tile([0.0, 0, 0, 1], (J, 1)), np.ones((J, 3)), bind)
+    for m in models:
+        missing = np.nonzero(kept[m] & (out_of[m] < 0))[0]
+        if missing.size:
+            raise rec.error("actions", f"{m}:{models[m].skeleton.names[missing[0]]} is kept but not connected "
+                                       "to the output skeleton")
+    return sk_r, origins, out_of
+
+
+def _tree_features(sk: Skeleton):
+    """Positions, root positions, parametric positions P in [0, 1], valences, adjacency."""
+    pos = sk.bind_matrices[:, :3, 3]
+    J = sk.n_joints
+    kids = sk.children()
+    root = np.arange(J)
+    for j in range(J):
+        if sk.parents[j] >= 0:
+            root[j] = root[sk.parents[j]]
+    # Parametric position: along every root-to-leaf path, distance so far / path length,
+    # averaged over the paths through each joint.
+    acc, cnt = np.zeros(J), np.zeros(J)
+    for leaf in [j for j in range(J) if not kids[j]]:
+        path = [leaf]
+        while sk.parents[path[-1]] >= 0:
+            path.append(int(sk.parents[path[-1]]))
+        path = path[::-1]
+        seg = np.linalg.norm(np.diff(pos[path], axis=0), axis=1) if len(path) > 1 else np.zeros(0)
+        run = np.concatenate([[0.0], np.cumsum(seg)])
+        total = run[-1]
+        frac = run / total if total > 0 else np.linspace(0, 1, len(path)) if len(path) > 1 else np.zeros(1)
+        acc[path] += frac
+        cnt[path] += 1
+    param = acc / np.maximum(cnt, 1)
+    # Valence as the number of child connections (the parent link is common to all
+    # non-roots): a leaf then matches a leaf, a branching joint a branching joint.
+    valence = np.array([len(kids[j]) for j in range(J)], dtype=np.float64)
+    return pos, pos[root], param, valence
+
+
+def _unit(v):
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    return np.where(n > 1e-12, v / np.where(n > 1e-12, n, 1.0), 0.0)
+
+
+def bone_map(sk: Skeleton, sk_r: Skeleton, initial: np.ndarray, options: BoneMapOptions | None = None):
+    """Map every joint of ``sk`` onto ``sk_r`` (paper section 5).
+
+    Parameters
+    ----------
+    sk : input skeleton (positions after preliminary positioning)
+    sk_r : output skeleton
+    initial : (J,) int, output joint of each copied / fused joint, -1 for the others
+
+    Returns
+    -------
+    (J,) int output joint and (J,) float confidence. Initial joints have confidence 1;
+    each other joint is reached from an assigned neighbour b' (greedy, best score first)
+    and gets ``confidence(b') * s`` with s the similarity of the chosen candidate.
+    """
+    o = options or BoneMapOptions()
+    J = sk.n_joints
+    target = np.array(initial, dtype=np.int64)
+    conf = np.where(target >= 0, 1.0, 0.0)
+    pos, root, param, val = _tree_features(sk)
+    pos_r, root_r, param_r, val_r = _tree_features(sk_r)
+    Jr = sk_r.n_joints
+    child = np.nonzero(sk_r.parents >= 0)[0]
+    adj = sp.coo_matrix((np.ones(len(child)), (child, sk_r.parents[child])), shape=(Jr, Jr))
+    hops = shortest_path(adj, directed=False, unweighted=True)
+    glob_r = _unit(pos_r - root_r)
+    glob = _unit(pos - root)
+    neighbours = [[int(p)] if p >= 0 else [] for p in sk.parents]
+    for j, p in enumerate(sk.parents):
+        if p >= 0:
+            neighbours[p].append(j)
+    cache: dict[tuple[int, int], np.ndarray] = {}
+
+    def similarity(u: int, a: int) -> np.ndarray:
+        if (u, a) in cache:
+            return cache[(u, a)]
+        a_r = target[a]
+        loc = _unit(pos[u] - pos[a]) @ _unit(pos_r - pos_r[a_r]).T
+        loc = np.where(np.arange(Jr) == a_r, 0.0, loc)          # undefined direction: neutral
+        geo = ((1 + loc) / 2 + (1 + glob_r @ glob[u]) / 2) / 2
+        k = hops[a_r]
+        topo = np.where(k == 0, 0.5, 1.0 / np.where(np.isfinite(k) & (k > 0), k, np.inf))
+        par = 1.0 - np.abs(param[u] - param_r)
+        top = np.maximum(val[u], val_r)
+        vl = np.where(top > 0, np.minimum(val[u], val_r) / np.where(top > 0, top, 1.0), 1.0)
+        s = o.geometric * geo + o.topological * topo + o.parametric * par + o.valence * vl
+        s /= max(o.geometric + o.topological + o.parametric + o.valence, 1e-12)
+        cache[(u, a)] = s
+        return s
+
+    while (target < 0).any():
+        used = np.zeros(Jr, dtype=bool)
+        certain = np.zeros(Jr, dtype=bool)
+        used[target[target >= 0]] = True
+        certain[target[(target >= 0) & (conf >= 1.0)]] = True
+        bonus = np.where(~used, o.bonus_unused, np.where(~certain, o.bonus_uncertain, 0.0))
+        best = (-np.inf, -1, -1, -1)
+        for u in np.nonzero(target < 0)[0]:
+            for a in neighbours[u]:
+                if target[a] < 0:
+                    continue
+                s = similarity(int(u), a)
+                total = s + bonus
+                c = int(np.argmax(total))
+                if total[c] > best[0]:
+                    best = (total[c], int(u), a, c)
+        if best[1] < 0:
+            # A tree with nothing assigned at all: anchor its first joint on the output root.
+            u = int(np.nonzero(target < 0)[0][0])
+            target[u], conf[u] = 0, 0.0
+            continue
+        _, u, a, c = best
+        target[u] = c
+        conf[u] = conf[a] * similarity(u, a)[c]
+    return target, conf
+
+
+def make_plan(rec: Recipe, models: dict[str, Model] | None = None, options: BoneMapOptions | None = None) -> Plan:
+    """Build the plan of a recipe (loads the models unless given, keyed by recipe name)."""
+    raw = models if models is not None else load_models(rec)
+    check_recipe(rec, {m: raw[m].skeleton for m in rec.models})
+    order = _positioning_order(rec)
+    prepared = position_donors(rec, prepare_models(rec, raw), order)
+    kept, geom = survival(rec, prepared)
+    sk_r, origins, out_of = _output_skeleton(rec, prepared, kept, order)
+    maps = {m: bone_map(prepared[m].skeleton, sk_r, out_of[m], options) for m in rec.models}
+    return Plan(rec, prepared, sk_r, origins, kept, geom, maps, order[0], order)
+
+
+def plan_json(plan: Plan) -> dict:
+    """The ``skinmixer plan --json`` document (contract 2)."""
+    sk = plan.skeleton
+    joints = [{"name": sk.names[j], "parent": sk.names[sk.parents[j]] if sk.parents[j] >= 0 else None,
+               "origin": [{"model": o.model, "joint": o.joint, "confidence": o.confidence} for o in plan.origins[j]]}
+              for j in range(sk.n_joints)]
+    maps = {}
+    for m, (tgt, conf) in plan.bone_maps.items():
+        names = plan.models[m].skeleton.names
+        maps[m] = {names[j]: [sk.names[tgt[j]], round(float(conf[j]), 6)] for j in range(len(names))}
+    return {"name": plan.recipe.name, "joints": joints, "bone_maps": maps}
+
+
+def format_plan(plan: Plan) -> str:
+    """Human-readable S_R tree (each joint with its origin) and bone maps."""
+    sk = plan.skeleton
+    roots = int((sk.parents < 0).sum())
+    lines = [f"{plan.recipe.name}: {sk.n_joints} joints, {roots} root{'s' if roots != 1 else ''}"]
+    depth = sk.depths()
+    for j in range(sk.n_joints):
+        src = " + ".join(f"{o.model}:{o.joint}" for o in plan.origins[j])
+        tag = "  (fused)" if len(plan.origins[j]) > 1 else ""
+        lines.append(f"  {'  ' * depth[j]}{sk.names[j]}  <- {src}{tag}")
+    lines.append("bone maps (input joint -> output joint, confidence):")
+    for m, (tgt, conf) in plan.bone_maps.items():
+        names = plan.models[m].skeleton.names
+        lines.append(f"  {m}:")
+        for j, n in enumerate(names):
+            lines.append(f"    {n} -> {sk.names[tgt[j]]} ({conf[j]:.2f})")
+    return "\n".join(lines)

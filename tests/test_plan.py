@@ -1,0 +1,124 @@
+"""Output skeleton S_R, birth records and bone maps on real skeleton pairs (paper sections 4, 5)."""
+
+import json
+
+import numpy as np
+import pytest
+
+from conftest import ASSETS, ROOT, asset
+from skinmixer.cli import main
+from skinmixer.plan import BoneMapOptions, make_plan, plan_json
+from skinmixer.recipe import parse_recipe
+
+SAMPLES = ROOT / "sample_assets"
+
+
+def _plan(models: dict, actions: list, **kw):
+    asset("fox")   # skip without the real assets
+    spec = {k: ({"path": str(ASSETS / f"{v}.glb")} if isinstance(v, str) else
+                dict(v[1], path=str(ASSETS / f"{v[0]}.glb"))) for k, v in models.items()}
+    return make_plan(parse_recipe({"models": spec, "actions": actions}, ROOT, "test"), **kw)
+
+
+def _map(plan, model, joint):
+    tgt, conf = plan.bone_maps[model]
+    j = plan.models[model].skeleton.index(joint)
+    return plan.skeleton.names[tgt[j]], float(conf[j])
+
+
+@pytest.fixture(scope="module")
+def centaur():
+    return _plan({"fox": ("fox", {"scale": 0.01}), "human": "mannequiny"},
+                 [{"op": "replace", "target": "fox:b_Neck_04", "source": "human:spine_01"}])
+
+
+def test_centaur_skeleton(centaur):
+    sk = centaur.skeleton
+    assert sk.n_joints == 24 - 2 + 36                  # |fox| - |sub(neck)| + |sub(spine_01)|
+    assert (sk.parents < 0).sum() == 1
+    fused = sk.index("b_Neck_04")
+    assert {(o.model, o.joint) for o in centaur.origins[fused]} == {("fox", "b_Neck_04"), ("human", "spine_01")}
+    assert sk.names[sk.parents[sk.index("spine_02")]] == "b_Neck_04"
+    assert all(len(o) == 1 and o[0].confidence == 1 for j, o in enumerate(centaur.origins) if j != fused)
+    assert np.all(sk.parents < np.arange(sk.n_joints))
+    # The donor was moved so that the fused joint sits at the target's position.
+    human = centaur.models["human"].skeleton
+    assert np.allclose(human.bind_matrices[human.index("spine_01"), :3, 3], sk.bind_matrices[fused, :3, 3])
+
+
+def test_centaur_bone_maps(centaur):
+    assert _map(centaur, "fox", "b_Head_05")[0] in ("neck_01", "head")
+    assert _map(centaur, "fox", "b_Neck_04") == ("b_Neck_04", 1.0)
+    assert _map(centaur, "human", "spine_01") == ("b_Neck_04", 1.0)
+    name, conf = _map(centaur, "human", "pelvis")
+    assert name in ("b_Spine02_03", "b_Spine01_02") and 0 < conf < 1
+    for model, (tgt, conf) in centaur.bone_maps.items():
+        assert (tgt >= 0).all() and ((conf > 0) & (conf <= 1)).all()
+
+
+def test_arm_swap_maps_arm_to_arm():
+    p = _plan({"human": "mannequiny", "cesium": "cesium_man"},
+              [{"op": "replace", "target": "human:upperarm.l", "source": "cesium:Skeleton_arm_joint_L__4_"}])
+    assert p.skeleton.n_joints == 45 - 15 + 3
+    assert _map(p, "human", "upperarm.l") == ("upperarm.l", 1.0)
+    assert _map(p, "human", "lowerarm.l")[0] == "Skeleton_arm_joint_L__3_"
+    assert _map(p, "human", "hand.l")[0] == "Skeleton_arm_joint_L__2_"
+    # cesium's own body lands on the corresponding human joints.
+    for src, dst in [("leg_joint_L_1", "thigh.l"), ("leg_joint_R_2", "calf.r"), ("Skeleton_neck_joint_1", "neck_01")]:
+        assert _map(p, "cesium", src)[0] == dst
+
+
+def test_tail_attach():
+    p = _plan({"human": "mannequiny", "fox": ("fox", {"scale": 0.01})},
+              [{"op": "attach", "target": "human:pelvis", "source": "fox:b_Tail01_012"}])
+    assert p.skeleton.n_joints == 45 + 3 - 1
+    pelvis = p.skeleton.index("pelvis")
+    assert [o.joint for o in p.origins[pelvis]] == ["pelvis", "b_Tail01_012"]
+    assert p.skeleton.names[p.skeleton.parents[p.skeleton.index("b_Tail02_013")]] == "pelvis"
+    assert p.geometry["human"].all() and p.kept["human"].all()
+
+
+def test_three_model_composite_on_samples():
+    rec = parse_recipe({"models": {"human": "humanoid.glb", "bird": "bird.glb", "dog": "quadruped.glb"},
+                        "actions": [
+                            {"op": "attach", "target": "human:spine_03", "source": "bird:wing_01.l", "include_parent": True},
+                            {"op": "attach", "target": "human:spine_03", "source": "bird:wing_01.r", "include_parent": True},
+                            {"op": "attach", "target": "human:pelvis", "source": "dog:tail_01"}]}, SAMPLES, "t")
+    p = make_plan(rec)
+    assert p.skeleton.n_joints == 27 + 4 + 4 + 3
+    chest = p.skeleton.index("spine_03")
+    assert {o.model for o in p.origins[chest]} == {"human", "bird"}
+    kids = [p.skeleton.names[c] for c in p.skeleton.children()[chest]]
+    assert {"wing_01.l", "wing_01.r", "neck_01"} <= set(kids)
+    assert p.geometry["bird"][p.models["bird"].skeleton.index("chest")] == False   # fusion node only
+
+
+def test_remove_and_detach():
+    p = _plan({"human": "mannequiny"}, [{"op": "remove", "target": "human:thigh.l"}])
+    sk = p.models["human"].skeleton
+    assert p.skeleton.n_joints == 45 - 4 + 1
+    assert p.kept["human"][sk.index("thigh.l")] and not p.geometry["human"][sk.index("thigh.l")]
+    assert _map(p, "human", "calf.l")[1] < 1
+    p = _plan({"human": "mannequiny"}, [{"op": "detach", "target": "human:spine_01"}])
+    assert p.skeleton.n_joints == 36 and p.skeleton.names[0] == "spine_01" and (p.skeleton.parents < 0).sum() == 1
+
+
+def test_options_change_the_map(centaur):
+    p = _plan({"fox": ("fox", {"scale": 0.01}), "human": "mannequiny"},
+              [{"op": "replace", "target": "fox:b_Neck_04", "source": "human:spine_01"}],
+              options=BoneMapOptions(geometric=0, topological=1, parametric=0, valence=0))
+    assert _map(p, "fox", "b_Head_05")[0] == "spine_02"      # topology alone picks the nearest joint
+
+
+def test_plan_json_and_cli(capsys):
+    assert main(["--quiet", "plan", str(SAMPLES / "centaur.mix.json"), "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    names = [j["name"] for j in d["joints"]]
+    assert len(names) == len(set(names)) == 42
+    assert {m for m in d["bone_maps"]} == {"horse", "human"}
+    assert all(isinstance(v[1], float) and v[0] in names for m in d["bone_maps"].values() for v in m.values())
+    fused = next(j for j in d["joints"] if j["name"] == "neck_01")
+    assert [o["model"] for o in fused["origin"]] == ["horse", "human"]
+    assert main(["plan", str(SAMPLES / "mermaid.mix.json")]) == 0
+    out = capsys.readouterr().out
+    assert "head  <- fish:head + human:spine_01  (fused)" in out and "human_head  <- human:head" in out

@@ -1,0 +1,106 @@
+"""Recipes: the file and inline forms, and one clean error per kind of mistake."""
+
+import json
+
+import pytest
+
+from conftest import ROOT, asset
+from skinmixer.cli import main
+from skinmixer.plan import make_plan
+from skinmixer.recipe import RecipeError, inline_recipe, load_recipe, parse_recipe
+
+SAMPLES = ROOT / "sample_assets"
+
+
+def _write(tmp_path, data, name="r.mix.json"):
+    p = tmp_path / name
+    p.write_text(data if isinstance(data, str) else json.dumps(data))
+    return p
+
+
+def _base():
+    return {"models": {"human": {"path": str(SAMPLES / "humanoid.glb")}, "dog": {"path": str(SAMPLES / "quadruped.glb")}},
+            "actions": [{"op": "attach", "target": "human:pelvis", "source": "dog:tail_01"}]}
+
+
+def test_sample_recipes_parse():
+    for p in sorted(SAMPLES.glob("*.mix.json")):
+        r = load_recipe(p)
+        assert r.actions and all(s.path.exists() for s in r.models.values())
+
+
+def test_inline_form_matches_file_form(tmp_path):
+    inline = inline_recipe([str(SAMPLES / "humanoid.glb"), str(SAMPLES / "quadruped.glb")],
+                           attach=["humanoid:pelvis=quadruped:tail_01"], scale=["quadruped=auto"])
+    assert inline.actions[0].op == "attach" and str(inline.actions[0].target) == "humanoid:pelvis"
+    assert inline.models["quadruped"].scale == "auto"
+    plan = make_plan(inline)
+    assert plan.skeleton.n_joints == 27 + 4 - 1
+
+
+def _edit(fn):
+    d = _base()
+    fn(d)
+    return d
+
+
+BAD = {
+    "not_json": ("{oops", "invalid JSON"),
+    "no_models": ({"actions": []}, "models: must be an object"),
+    "unknown_field": (_edit(lambda d: d.update(colour="red")), "colour: unknown field"),
+    "bad_op": (_edit(lambda d: d["actions"][0].update(op="glue")), "actions[0].op"),
+    "unknown_model": (_edit(lambda d: d["actions"][0].update(target="cat:pelvis")), "actions[0].target: unknown model 'cat'"),
+    "no_colon": (_edit(lambda d: d["actions"][0].update(target="pelvis")), "must look like \"model:joint\""),
+    "replace_no_source": (_edit(lambda d: d["actions"][0].pop("source") and d["actions"][0].update(op="replace")),
+                          "actions[0].source: is required for replace"),
+    "remove_with_source": (_edit(lambda d: d["actions"].append({"op": "remove", "target": "human:thigh.l",
+                                                                 "source": "dog:tail_01"})), "remove takes only a target"),
+    "same_model": (_edit(lambda d: d["actions"][0].update(source="human:head")), "must be in another model"),
+    "bad_scale": (_edit(lambda d: d["models"]["dog"].update(scale=-2)), "models.dog.scale"),
+    "bad_pose": (_edit(lambda d: d["models"]["dog"].update(pose={"tail_01": [1, 2]})), "models.dog.pose.tail_01"),
+    "bad_blend": (_edit(lambda d: d["actions"][0].update(op="replace", blend="mix")), "actions[0].blend"),
+    "bad_animations": (_edit(lambda d: d.update(animations=5)), "animations"),
+    "not_linked": (_edit(lambda d: d["models"].update(cat={"path": str(SAMPLES / "bird.glb")})), "models.cat: is not linked"),
+    "cycle": (_edit(lambda d: d["actions"].append({"op": "attach", "target": "dog:pelvis", "source": "human:head"})),
+              "cycle"),
+    "empty_actions": (_edit(lambda d: d.update(actions=[])), "actions: is empty"),
+}
+# These need the skeletons: checked by make_plan.
+BAD_JOINTS = {
+    "unknown_joint": (_edit(lambda d: d["actions"][0].update(target="human:pelvsi")), "did you mean 'pelvis'"),
+    "inside_removed": (_edit(lambda d: d["actions"].insert(0, {"op": "remove", "target": "human:spine_01"})
+                             or d["actions"][1].update(target="human:head")), "already removed by actions[0]"),
+    "root_replace": (_edit(lambda d: d["actions"][0].update(op="replace", target="human:root")), "at the root"),
+    "root_detach": (_edit(lambda d: d["actions"].append({"op": "detach", "target": "human:root"})), "keeps everything"),
+    "parent_of_root": (_edit(lambda d: d["actions"][0].update(source="dog:root", include_parent=True)), "is a root"),
+    "unknown_pose_joint": (_edit(lambda d: d["models"]["dog"].update(pose={"tial": [0, 0, 10]})), "models.dog.pose.tial"),
+    "unreadable_model": (_edit(lambda d: d["models"]["dog"].update(path="missing.glb")), "models.dog.path"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(BAD) + sorted(BAD_JOINTS))
+def test_bad_recipe_one_line_exit_2(tmp_path, name, capsys):
+    data, expected = BAD.get(name) or BAD_JOINTS[name]
+    p = _write(tmp_path, data)
+    with pytest.raises(RecipeError) as e:
+        make_plan(load_recipe(p))
+    assert expected in str(e.value) and str(p) in str(e.value), str(e.value)
+    assert main(["plan", str(p)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and expected in err and "Traceback" not in err
+
+
+def test_inline_errors(capsys):
+    h, q = str(SAMPLES / "humanoid.glb"), str(SAMPLES / "quadruped.glb")
+    with pytest.raises(RecipeError, match="TARGET=SOURCE"):
+        inline_recipe([h, q], attach=["humanoid:pelvis"])
+    with pytest.raises(RecipeError, match="--scale"):
+        inline_recipe([h, q], attach=["humanoid:pelvis=quadruped:tail_01"], scale=["dog=2"])
+    assert main(["plan", h, q, "--attach", "humanoid:pelvis=quadruped:tail_01"]) == 0
+    assert "pelvis  <- humanoid:pelvis + quadruped:tail_01  (fused)" in capsys.readouterr().out
+
+
+def test_parse_keeps_fields():
+    r = parse_recipe(_edit(lambda d: d["actions"][0].update(include_parent=True)) | {"name": "x",
+                     "animations": ["dog:walk"]}, ROOT, "t")
+    assert r.actions[0].include_parent and r.animations == [("dog", "walk")] and r.name == "x"
