@@ -46,3 +46,63 @@ def boundary_loops(triangles: np.ndarray, n_vertices: int) -> int:
     g = sp.coo_matrix((np.ones(len(inv)), (inv[:, 0], inv[:, 1])), shape=(used.size, used.size))
     n, _ = connected_components(g, directed=False)
     return int(n)
+
+
+def border_loops(triangles: np.ndarray) -> list[np.ndarray]:
+    """Closed loops of border half-edges, each (k,) vertex ids in the faces' winding order.
+
+    A border half-edge (a, b) is a triangle edge whose reverse (b, a) belongs to no
+    triangle. At a pinch vertex (two loops touching), the next half-edge is found by
+    turning around the vertex through its faces, so touching loops stay separate.
+    Open chains (non-manifold input) are returned as they are.
+    """
+    t = np.asarray(triangles, dtype=np.int64)
+    he = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
+    face = np.tile(np.arange(len(t)), 3)
+    nxt_in_face = {}
+    for (a, b), f in zip(map(tuple, he.tolist()), face.tolist()):
+        nxt_in_face[(a, b)] = f
+    border = [(a, b) for (a, b) in nxt_in_face if (b, a) not in nxt_in_face]
+    bset = set(border)
+    if not border:
+        return []
+    tri = t.tolist()
+
+    def leaving(f, v):
+        """The half-edge of face f that leaves vertex v."""
+        x = tri[f]
+        k = x.index(v)
+        return x[k], x[(k + 1) % 3]
+
+    out_border: dict[int, list[tuple[int, int]]] = {}
+    for a, b in border:
+        out_border.setdefault(a, []).append((a, b))
+    used = set()
+    loops = []
+    for start in border:
+        if start in used:
+            continue
+        loop, cur = [], start
+        while cur not in used:
+            used.add(cur)
+            loop.append(cur[0])
+            a, b = cur
+            # Turn around b, starting from the face of (a, b): the half-edge leaving b in that
+            # face is (b, c); its twin (c, b) lies in the next face of the fan, and so on.
+            f = nxt_in_face[(a, b)]
+            nxt = None
+            for _ in range(64):
+                e = leaving(f, b)
+                twin = (e[1], e[0])
+                if twin not in nxt_in_face:
+                    nxt = e
+                    break
+                f = nxt_in_face[twin]
+            if nxt is None or nxt not in bset:
+                cands = [e for e in out_border.get(b, []) if e not in used]
+                if not cands:
+                    break
+                nxt = cands[0]
+            cur = nxt
+        loops.append(np.array(loop, dtype=np.int64))
+    return loops

@@ -1,0 +1,133 @@
+"""Signed fields of the inputs and their blend (paper section 6.1).
+
+Each input contributes the signed distance to the part of its mesh that can appear in
+the output (faces with some presence): distance by libigl's AABB tree, sign by the fast
+generalized winding number, so the open cut where a subtree was removed is capped by
+the winding number's 1/2 level instead of leaking. With the presence p_i at the closest
+point, the per-point blend is the paper's Eq. 1 for replace operations and ``min`` for
+attach / union, with the reference implementation's guards (one side fully present and
+the other not: that side's distance exactly; both fully present: ``min``; both absent:
+the mean). With more than two models, each point uses the rule of the two models with
+the highest presence there.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import igl
+import numpy as np
+
+FULL, NONE = 0.999, 0.001
+
+
+@dataclass
+class ModelField:
+    """The part of one input that takes part in the field.
+
+    Attributes
+    ----------
+    name : model name
+    V : (n, 3) welded positions; F : (m, 3) triangles (presence > 0, not decided whole)
+    presence : (n,) per welded vertex
+    source_faces : (m,) index of each triangle in the model's own triangle list
+    """
+
+    name: str
+    V: np.ndarray
+    F: np.ndarray
+    presence: np.ndarray
+    source_faces: np.ndarray
+
+
+@dataclass
+class Samples:
+    """Per-model distances at query points: ``dist`` (M, Q) signed, ``pres`` (M, Q),
+    ``face`` (M, Q) source face of the closest point, ``bary`` (M, Q, 3)."""
+
+    dist: np.ndarray
+    pres: np.ndarray
+    face: np.ndarray
+    bary: np.ndarray
+
+
+def barycentric(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """(Q, 3) barycentric coordinates of points p (Q, 3) in triangles (a, b, c) (each (Q, 3))."""
+    v0, v1, v2 = b - a, c - a, p - a
+    d00 = (v0 * v0).sum(1)
+    d01 = (v0 * v1).sum(1)
+    d11 = (v1 * v1).sum(1)
+    d20 = (v2 * v0).sum(1)
+    d21 = (v2 * v1).sum(1)
+    den = d00 * d11 - d01 * d01
+    den = np.where(np.abs(den) > 1e-30, den, 1e-30)
+    v = (d11 * d20 - d01 * d21) / den
+    w = (d00 * d21 - d01 * d20) / den
+    bc = np.clip(np.stack([1 - v - w, v, w], axis=1), 0, 1)
+    return bc / np.maximum(bc.sum(1, keepdims=True), 1e-30)
+
+
+def sample(fields: list[ModelField], Q: np.ndarray) -> Samples:
+    """Signed distance, presence, closest source face and barycentrics of every model at Q (n, 3)."""
+    M, n = len(fields), len(Q)
+    dist = np.full((M, n), np.inf)
+    pres = np.zeros((M, n))
+    face = -np.ones((M, n), dtype=np.int64)
+    bary = np.zeros((M, n, 3))
+    for i, f in enumerate(fields):
+        if len(f.F) == 0:
+            continue
+        S, I, C, _ = igl.signed_distance(Q, f.V, f.F, igl.SIGNED_DISTANCE_TYPE_FAST_WINDING_NUMBER)
+        tri = f.F[I]
+        bc = barycentric(C, f.V[tri[:, 0]], f.V[tri[:, 1]], f.V[tri[:, 2]])
+        dist[i] = S
+        pres[i] = (f.presence[tri] * bc).sum(axis=1)
+        face[i] = f.source_faces[I]
+        bary[i] = bc
+    return Samples(dist, pres, face, bary)
+
+
+def blend(s: Samples, union: np.ndarray) -> np.ndarray:
+    """Blended signed distance (Q,) from per-model samples.
+
+    Parameters
+    ----------
+    s : Samples of M models
+    union : (M, M) bool, True where the two models are joined by attach / union (``min``),
+        False for replace (Eq. 1)
+    """
+    M, n = s.dist.shape
+    if M == 1:
+        return s.dist[0].copy()
+    order = np.argsort(-s.pres, axis=0, kind="stable")          # the two most present models per point
+    i, j = order[0], order[1]
+    cols = np.arange(n)
+    d0, d1 = s.dist[i, cols], s.dist[j, cols]
+    p0, p1 = s.pres[i, cols], s.pres[j, cols]
+    eq1 = (p0 * d0 + p1 * d1) / np.maximum(p0 + p1, 1e-12)
+    out = np.where((p0 >= FULL) & (p1 < FULL), d0,
+          np.where((p1 >= FULL) & (p0 < FULL), d1,
+          np.where((p0 >= FULL) & (p1 >= FULL), np.minimum(d0, d1),
+          np.where((p0 <= NONE) & (p1 <= NONE), 0.5 * (d0 + d1), eq1))))
+    out = np.where(union[i, j], np.minimum(d0, d1), out)
+    # A model with no mesh near the point (infinite distance) leaves the other's value.
+    out = np.where(np.isfinite(d1), out, d0)
+    return out
+
+
+def grid(lo: np.ndarray, hi: np.ndarray, h: float, max_cells: int = 6_000_000):
+    """Voxel centres covering [lo, hi] at spacing h (coarsened if it would exceed ``max_cells``).
+
+    Returns
+    -------
+    points : (nx*ny*nz, 3) in x-fastest order (libigl's marching cubes layout), shape (nx, ny, nz), h
+    """
+    size = hi - lo
+    dims = np.maximum(np.ceil(size / h).astype(int) + 1, 2)
+    while np.prod(dims) > max_cells:
+        h *= 1.25
+        dims = np.maximum(np.ceil(size / h).astype(int) + 1, 2)
+    xs = [lo[k] + h * np.arange(dims[k]) for k in range(3)]
+    gx, gy, gz = np.meshgrid(*xs, indexing="ij")
+    pts = np.stack([gx.ravel(order="F"), gy.ravel(order="F"), gz.ravel(order="F")], axis=1)
+    return pts, tuple(int(d) for d in dims), h

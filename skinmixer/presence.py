@@ -1,0 +1,139 @@
+"""Presence of every input vertex in the output, and which faces survive verbatim (paper section 6).
+
+Presence is the sum of a vertex's skin weights to joints whose geometry the plan keeps,
+snapped to 0 / 1 within 0.02 and smoothed by a few Laplacian steps that never move the
+snapped values. Secondary components (props, armour plates, separate limb pieces) whose
+presence is nearly constant are decided whole - kept or dropped - instead of blended.
+Faces survive when their presence is 1; the junction stage then removes those the
+blended surface does not pass through, and the selection is regularized by morphological
+opening and closing on the face graph (Roessl et al. 2000).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from .model import Model
+from .topology import face_components, weld_by_position
+
+SNAP = 0.02
+SECONDARY_VARIANCE = 0.04
+
+
+@dataclass
+class ModelPresence:
+    """Per-model presence data, on the welded mesh.
+
+    Attributes
+    ----------
+    canon : (V,) int, welded index of each vertex (UV seams merged)
+    tris : (F, 3) welded triangles
+    presence : (V,) float in [0, 1], on every vertex (copies of a welded vertex agree)
+    component : (F,) int component label of each face
+    decided : (F,) int, 1 = keep whole, 0 = drop whole, -1 = take part in the fusion
+    """
+
+    canon: np.ndarray
+    tris: np.ndarray
+    presence: np.ndarray
+    component: np.ndarray
+    decided: np.ndarray
+
+    def face_presence(self) -> np.ndarray:
+        """(F, 3) presence at the corners of each face."""
+        return self.presence[self.tris]
+
+
+def _vertex_adjacency(tris: np.ndarray, n: int) -> sp.csr_matrix:
+    e = tris[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
+    A = sp.coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(n, n)).tocsr()
+    A = ((A + A.T) > 0).astype(np.float64)
+    return A
+
+
+def raw_presence(model: Model, geometry: np.ndarray) -> np.ndarray:
+    """(V,) sum of each vertex's weights to joints whose geometry is kept (``geometry`` (J,) bool)."""
+    return (model.skin.weights * geometry[model.skin.joints]).sum(axis=1)
+
+
+def smooth_presence(p: np.ndarray, tris: np.ndarray, iterations: int = 3) -> np.ndarray:
+    """Snap near 0 / 1, then Laplacian-smooth the fuzzy values only (snapped ones stay)."""
+    p = np.where(p < SNAP, 0.0, np.where(p > 1 - SNAP, 1.0, p))
+    fixed = (p == 0.0) | (p == 1.0)
+    A = _vertex_adjacency(tris, len(p))
+    deg = np.asarray(A.sum(axis=1)).ravel()
+    for _ in range(iterations):
+        avg = np.where(deg > 0, (A @ p) / np.maximum(deg, 1), p)
+        p = np.where(fixed, p, 0.5 * p + 0.5 * avg)
+    return np.clip(p, 0.0, 1.0)
+
+
+def model_presence(model: Model, geometry: np.ndarray, region: tuple[np.ndarray, np.ndarray] | None = None,
+                   iterations: int = 3) -> ModelPresence:
+    """Presence, components and whole-component decisions of one input.
+
+    Parameters
+    ----------
+    geometry : (J,) bool joints whose weighted geometry survives (from the plan)
+    region : optional (lo, hi) box of the fusion; a constant-presence component that
+        touches it still takes part (the receiver of an attach is all ones)
+    """
+    canon = weld_by_position(model.mesh.positions)
+    tris = canon[model.mesh.triangles]
+    p = raw_presence(model, geometry)
+    # Copies of a welded vertex can carry different weights in odd files: use their mean.
+    sums = np.bincount(canon, weights=p, minlength=len(p))
+    counts = np.bincount(canon, minlength=len(p))
+    p = (sums / np.maximum(counts, 1))[canon]
+    p = smooth_presence(p, tris, iterations)
+    comp = face_components(tris, len(p))
+    decided = -np.ones(len(tris), dtype=np.int64)
+    sizes = np.bincount(comp) if len(comp) else np.zeros(0, dtype=np.int64)
+    pos = model.mesh.positions
+    for c in range(len(sizes)):
+        faces = comp == c
+        pv = p[np.unique(tris[faces])]
+        if pv.var() >= SECONDARY_VARIANCE:
+            continue                      # spans the cut: blended
+        if pv.mean() < 0.5:
+            decided[faces] = 0            # a removed piece goes whole
+        elif sizes[c] < sizes.max() or region is None or not _touches(pos[model.mesh.triangles[faces]].reshape(-1, 3),
+                                                                      region):
+            decided[faces] = 1            # a kept prop / piece, or a body away from the fusion
+    return ModelPresence(canon, tris, p, comp, decided)
+
+
+def _touches(points: np.ndarray, region) -> bool:
+    lo, hi = region
+    return bool(((points >= lo) & (points <= hi)).all(axis=1).any())
+
+
+def face_graph(tris: np.ndarray, n_vertices: int) -> sp.csr_matrix:
+    """(F, F) faces sharing a vertex (welded)."""
+    f = len(tris)
+    inc = sp.coo_matrix((np.ones(3 * f), (np.repeat(np.arange(f), 3), tris.ravel())), shape=(f, n_vertices)).tocsr()
+    return (inc @ inc.T > 0).tocsr()
+
+
+def open_close(selected: np.ndarray, tris: np.ndarray, n_vertices: int, allowed: np.ndarray, steps: int = 1) -> np.ndarray:
+    """Morphological opening then closing of a face selection on the vertex-sharing face graph.
+
+    Erosion drops faces touching an unselected face; dilation adds faces touching a
+    selected one, but only where ``allowed`` (a face the blended surface passes through).
+    Opening removes thin peninsulas and specks; closing fills pinholes.
+    """
+    G = face_graph(tris, n_vertices)
+
+    def erode(s):
+        return s & ~(G @ (~s).astype(np.float64) > 0)
+
+    def dilate(s):
+        return s | ((G @ s.astype(np.float64) > 0) & allowed)
+
+    s = selected.copy()
+    for op in [erode] * steps + [dilate] * steps + [dilate] * steps + [erode] * steps:   # open, then close
+        s = op(s)
+    return s

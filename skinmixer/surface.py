@@ -1,0 +1,292 @@
+"""Surface fusion: one mesh M_R from the plan's inputs (paper section 6).
+
+:func:`fuse` runs presence -> fusion region -> signed fields and their blend -> preserved
+faces (presence 1 and on the blended surface, regularized) -> isosurface -> trim ->
+stitch to the preserved cut loops -> birth records. Every threshold is a multiple of the
+voxel size h = 0.8 x the smaller mean edge length of the inputs.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+
+import igl
+import numpy as np
+
+from . import junction as J
+from .field import ModelField, Samples, blend, grid, sample
+from .plan import Plan
+from .presence import ModelPresence, model_presence, open_close
+from .recipe import GRAFTS
+from .topology import border_loops, edge_counts, face_components, weld_by_position
+
+log = logging.getLogger("skinmixer.surface")
+
+VOXEL_FACTOR = 0.8      # voxel = 0.8 x the smaller mean edge length (paper section 6.1)
+AGREE = 0.25            # a preserved face lies within 0.25 h of the blended surface
+TRIM = 1.5              # the isosurface is cut 1.5 h away from the preserved faces
+PAIR = 5.0              # loops further apart than 5 h are not partners
+
+
+@dataclass
+class Surface:
+    """The blended mesh and where each of its parts comes from.
+
+    Attributes
+    ----------
+    positions : (V, 3); triangles : (F, 3)
+    models : model names, in plan order
+    face_model : (F,) index into ``models``, -1 for junction faces
+    face_source : (F,) source triangle index for preserved faces, -1 otherwise
+    vertex_model, vertex_source : (V,) the same for vertices (preserved vertices are the
+        source's own, UV-seam copies included)
+    junction : Samples at every vertex (M, V): per model signed distance, presence at the
+        closest point, closest source face and its barycentrics (the transfer stage blends
+        attributes with them); meaningful for junction vertices
+    stats : the report's ``mesh`` section and per-step timings
+    """
+
+    positions: np.ndarray
+    triangles: np.ndarray
+    models: list[str]
+    face_model: np.ndarray
+    face_source: np.ndarray
+    vertex_model: np.ndarray
+    vertex_source: np.ndarray
+    junction: Samples
+    stats: dict = field(default_factory=dict)
+
+
+def _mean_edge(V: np.ndarray, F: np.ndarray) -> float:
+    e = F[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
+    return float(np.linalg.norm(V[e[:, 0]] - V[e[:, 1]], axis=1).mean()) if len(F) else 0.0
+
+
+def _union_matrix(plan: Plan, names: list[str]) -> np.ndarray:
+    idx = {n: i for i, n in enumerate(names)}
+    U = np.zeros((len(names), len(names)), dtype=bool)
+    for a in plan.recipe.actions:
+        if a.op in GRAFTS:
+            i, j = idx[a.target.model], idx[a.source.model]
+            union = a.op == "attach" or a.blend == "union"
+            U[i, j] = U[j, i] = union
+    return U
+
+
+def fuse(plan: Plan) -> Surface:
+    """Build M_R from a plan (see the module docstring)."""
+    t0 = time.perf_counter()
+    timings = {}
+    names = list(plan.order)
+    models = [plan.models[n] for n in names]
+    # 1. Presence, first without the region, to find the fuzzy faces that define it.
+    pres = [model_presence(m, plan.geometry[n]) for n, m in zip(names, models)]
+    fuzzy_pts = []
+    for m, p in zip(models, pres):
+        fp = p.face_presence()
+        fuzzy = (p.decided < 0) & ~((fp == 1).all(1) | (fp == 0).all(1))
+        fuzzy_pts.append(m.mesh.positions[m.mesh.triangles[fuzzy]].reshape(-1, 3))
+    fuzzy_pts = np.vstack(fuzzy_pts)
+    if len(fuzzy_pts) == 0:
+        # Rigidly weighted inputs: fall back on the fused joints as the junction's centre.
+        fuzzy_pts = np.array([plan.skeleton.bind_matrices[j, :3, 3] for j, o in enumerate(plan.origins) if len(o) > 1])
+    edge = min(_mean_edge(m.mesh.positions, m.mesh.triangles) for m in models)
+    h = VOXEL_FACTOR * edge
+    lo, hi = fuzzy_pts.min(0), fuzzy_pts.max(0)
+    margin = max(4 * h, 0.15 * float(np.linalg.norm(hi - lo)))
+    region = (lo - margin, hi + margin)
+    pres = [model_presence(m, plan.geometry[n], region) for n, m in zip(names, models)]
+    timings["presence"] = time.perf_counter() - t0
+    # 2. Fields of the parts that can appear.
+    t = time.perf_counter()
+    fields = []
+    for n, m, p in zip(names, models, pres):
+        use = (p.decided < 0) & (p.face_presence().max(axis=1) > 0)
+        fields.append(ModelField(n, m.mesh.positions, p.tris[use], p.presence, np.nonzero(use)[0]))
+    union = _union_matrix(plan, names)
+    pts, dims, h_grid = grid(region[0], region[1], h)
+    samples = sample(fields, pts)
+    delta = blend(samples, union)
+    timings["field"] = time.perf_counter() - t
+    # 3. Preserved faces.
+    t = time.perf_counter()
+    keep = []
+    for m, p in zip(models, pres):
+        keep.append(_preserved(m, p, fields, union, region, h))
+    timings["faces"] = time.perf_counter() - t
+    # 4. Isosurface, trimmed off the preserved faces.
+    t = time.perf_counter()
+    SV, SF = J.isosurface(delta, pts, dims)
+    PV, PF = _preserved_soup(models, keep)
+    if len(SF):
+        d2, _, _ = igl.point_mesh_squared_distance(SV, PV, PF) if len(PF) else (np.full(len(SV), np.inf), None, None)
+        SV, SF = J.trim(SV, SF, np.sqrt(d2) - TRIM * h)
+    timings["isosurface"] = time.perf_counter() - t
+    # 5. Stitch.
+    t = time.perf_counter()
+    out = _stitch(plan, names, models, pres, keep, SV, SF, h)
+    timings["stitch"] = time.perf_counter() - t
+    t = time.perf_counter()
+    out.junction = sample(fields, out.positions)
+    timings["birth"] = time.perf_counter() - t
+    out.stats.update(mesh_stats(out, models, pres, h))
+    out.stats["voxel"] = h
+    out.stats["grid"] = list(dims)
+    timings["total"] = time.perf_counter() - t0
+    out.stats["timings_s"] = {k: round(v, 4) for k, v in timings.items()}
+    return out
+
+
+def _preserved(m, p: ModelPresence, fields, union, region, h) -> np.ndarray:
+    """(F,) bool faces of one model kept verbatim."""
+    fp = p.face_presence()
+    whole = p.decided == 1
+    cand = (p.decided < 0) & (fp >= 1.0).all(axis=1)
+    V = m.mesh.positions
+    tri = m.mesh.triangles
+    inside = ((V[tri] >= region[0]) & (V[tri] <= region[1])).all(axis=2).any(axis=1)
+    test = cand & inside
+    ok = cand.copy()
+    near = cand.copy()
+    if test.any():
+        idx = np.nonzero(test)[0]
+        a, b, c = V[tri[idx, 0]], V[tri[idx, 1]], V[tri[idx, 2]]
+        q = np.concatenate([a, b, c, (a + b) / 2, (b + c) / 2, (c + a) / 2, (a + b + c) / 3])
+        d = np.abs(blend(sample(fields, q), union)).reshape(7, -1).max(axis=0)
+        ok[idx] = d <= AGREE * h
+        near[idx] = d <= 1.0 * h
+    sel = open_close(ok, p.tris, len(p.canon), near)
+    return (sel & cand) | whole
+
+
+def _preserved_soup(models, keep):
+    V, F, off = [], [], 0
+    for m, k in zip(models, keep):
+        V.append(m.mesh.positions)
+        F.append(m.mesh.triangles[k] + off)
+        off += len(m.mesh.positions)
+    return np.vstack(V), np.vstack(F).astype(np.int64)
+
+
+def _stitch(plan, names, models, pres, keep, SV, SF, h) -> Surface:
+    # Output vertices: every preserved face's vertices (source ids kept, UV copies included).
+    pos, tris, fmodel, fsrc, vmodel, vsrc = [], [], [], [], [], []
+    welded_to_out: list[dict] = []
+    L_loops, L_pts = [], []
+    off = 0
+    for mi, (m, p, k) in enumerate(zip(models, pres, keep)):
+        used = np.unique(m.mesh.triangles[k])
+        remap = -np.ones(m.mesh.n_vertices, dtype=np.int64)
+        remap[used] = off + np.arange(len(used))
+        pos.append(m.mesh.positions[used])
+        vmodel.append(np.full(len(used), mi))
+        vsrc.append(used)
+        tris.append(remap[m.mesh.triangles[k]])
+        fmodel.append(np.full(int(k.sum()), mi))
+        fsrc.append(np.nonzero(k)[0])
+        w2o = {}
+        for v in used:
+            w2o.setdefault(int(p.canon[v]), int(remap[v]))
+        welded_to_out.append(w2o)
+        # Cut loops: border loops of the preserved faces (welded) that are not input borders.
+        full_edges, counts = edge_counts(p.tris)
+        input_border = {tuple(e) for e in full_edges[counts == 1].tolist()}
+        for loop in border_loops(p.tris[k & (p.decided < 0)]):
+            edges = [tuple(sorted((int(loop[i]), int(loop[(i + 1) % len(loop)])))) for i in range(len(loop))]
+            if all(e in input_border for e in edges):
+                continue                            # an input open border (sleeve, skirt): stays open
+            L_loops.append(np.array([w2o[int(v)] for v in loop]))
+            L_pts.append(m.mesh.positions[loop])
+        off += len(used)
+    P = np.vstack(pos) if pos else np.zeros((0, 3))
+    base_faces = np.vstack(tris) if tris else np.zeros((0, 3), dtype=np.int64)
+    # The junction surface: components near a cut loop only.
+    anchors = np.vstack(L_pts) if L_pts else np.zeros((0, 3))
+    SV, SF = J.keep_near(SV, SF, anchors, 4 * h) if len(SF) else (SV, SF)
+    n_p = len(P)
+    C_loops = [loop + n_p for loop in border_loops(SF)] if len(SF) else []
+    allV = np.vstack([P, SV]) if len(SV) else P
+    C_pts = [allV[c] for c in C_loops]
+    pairs, lone_l, lone_c = J.pair_loops(L_pts, C_pts, h / 2, PAIR * h)
+    new_tris = [SF + n_p] if len(SF) else []
+    extra = []
+    flipped = 0
+    for i, j in pairs:
+        L, C = L_loops[i], C_loops[j]
+        aL = np.cross(allV[L], np.roll(allV[L], -1, axis=0)).sum(0)
+        aC = np.cross(allV[C], np.roll(allV[C], -1, axis=0)).sum(0)
+        if aL @ aC > 0:      # same direction: the junction piece is inside out; keep P's winding
+            C = C[::-1]
+            flipped += 1
+        new_tris.append(J.loft(L, C, allV[L], allV[C]))
+    caps = 0
+    for loops in ([L_loops[i] for i in lone_l], [C_loops[j] for j in lone_c]):
+        for loop in loops:
+            centre = len(allV) + len(extra)
+            extra.append(allV[loop].mean(axis=0))
+            new_tris.append(J.fan(loop, centre))
+            caps += 1
+    if extra:
+        allV = np.vstack([allV, np.array(extra)])
+    junction_faces = np.vstack(new_tris) if new_tris else np.zeros((0, 3), dtype=np.int64)
+    T = np.vstack([base_faces, junction_faces])
+    fm = np.concatenate(fmodel + [np.full(len(junction_faces), -1)])
+    fs = np.concatenate(fsrc + [np.full(len(junction_faces), -1)])
+    vm = np.concatenate(vmodel + [np.full(len(allV) - n_p, -1)])
+    vs = np.concatenate(vsrc + [np.full(len(allV) - n_p, -1)])
+    s = Surface(allV, T.astype(np.int64), names, fm, fs, vm.astype(np.int64), vs.astype(np.int64), None)
+    s.stats.update({"loops_cut": len(L_loops), "loops_junction": len(C_loops), "loops_paired": len(pairs),
+                    "fallback_caps": caps, "fallback_flipped": flipped})
+    if caps or flipped:
+        log.warning("junction: %d loops capped with a fan, %d strips flipped (see the report)", caps, flipped)
+    return s
+
+
+def mesh_stats(s: Surface, models, pres, h) -> dict:
+    """The report's ``mesh`` section, computed from the output mesh itself."""
+    canon = weld_by_position(s.positions)
+    T = canon[s.triangles]
+    edges, counts = edge_counts(T)
+    junction = s.face_model < 0
+    je = np.sort(T[junction][:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+    border = {tuple(e) for e in edges[counts == 1].tolist()}
+    open_seam = len({tuple(e) for e in je.tolist()} & border)
+    nm_out = int((counts > 2).sum())
+    nm_in = 0
+    loops_in = 0
+    for m, p in zip(models, pres):
+        _, c = edge_counts(p.tris)
+        nm_in += int((c > 2).sum())
+        loops_in += len(border_loops(p.tris))
+    comp = face_components(T, len(s.positions))
+    sizes = np.bincount(comp)
+    jt = s.positions[s.triangles[junction]]
+    stats = {
+        "vertices": int(len(s.positions)), "faces": int(len(s.triangles)),
+        "preserved_faces": int((~junction).sum()), "junction_faces": int(junction.sum()),
+        "open_seam_edges": int(open_seam), "non_manifold_edges_added": max(0, nm_out - nm_in),
+        "boundary_loops_in": int(loops_in), "boundary_loops_out": len(border_loops(T)),
+        "components": int(len(sizes)),
+    }
+    if len(jt):
+        e = np.linalg.norm(jt - np.roll(jt, -1, axis=1), axis=2)
+        ratio = e.ravel() / max(h / VOXEL_FACTOR, 1e-12)
+        stats["junction_edge_ratio"] = {"p5": float(np.percentile(ratio, 5)), "median": float(np.median(ratio)),
+                                        "p95": float(np.percentile(ratio, 95))}
+        ang = _min_angles(jt)
+        stats["junction_min_angle_deg"] = {"p5": float(np.percentile(ang, 5)), "median": float(np.median(ang))}
+        stats["junction_quad_ratio"] = 0.0
+    return stats
+
+
+def _min_angles(tri: np.ndarray) -> np.ndarray:
+    a = np.linalg.norm(tri[:, 1] - tri[:, 2], axis=1)
+    b = np.linalg.norm(tri[:, 0] - tri[:, 2], axis=1)
+    c = np.linalg.norm(tri[:, 0] - tri[:, 1], axis=1)
+    angs = []
+    for x, y, z in ((a, b, c), (b, c, a), (c, a, b)):
+        cos = np.clip((y * y + z * z - x * x) / np.maximum(2 * y * z, 1e-30), -1, 1)
+        angs.append(np.degrees(np.arccos(cos)))
+    return np.min(angs, axis=0)
