@@ -75,6 +75,16 @@ def _union_matrix(plan: Plan, names: list[str]) -> np.ndarray:
     return U
 
 
+def _linked_matrix(plan: Plan, names: list[str]) -> np.ndarray:
+    idx = {n: i for i, n in enumerate(names)}
+    L = np.zeros((len(names), len(names)), dtype=bool)
+    for a in plan.recipe.actions:
+        if a.op in GRAFTS:
+            i, j = idx[a.target.model], idx[a.source.model]
+            L[i, j] = L[j, i] = True
+    return L
+
+
 def fuse(plan: Plan) -> Surface:
     """Build M_R from a plan (see the module docstring)."""
     t0 = time.perf_counter()
@@ -101,11 +111,16 @@ def fuse(plan: Plan) -> Surface:
     timings["presence"] = time.perf_counter() - t0
     # 2. Fields of the parts that can appear.
     t = time.perf_counter()
-    fields = []
-    for n, m, p in zip(names, models, pres):
-        use = (p.decided < 0) & (p.face_presence().max(axis=1) > 0)
-        fields.append(ModelField(n, m.mesh.positions, p.tris[use], p.presence, np.nonzero(use)[0]))
     union = _union_matrix(plan, names)
+    linked = _linked_matrix(plan, names)
+    fields = []
+    for i, (n, m, p) in enumerate(zip(names, models, pres)):
+        # A model joined only by unions (an attached part) enters the min with the part it
+        # keeps (presence >= 1/2); a faint fringe would otherwise bulge out of the receiver.
+        only_union = linked[i].any() and not (linked[i] & ~union[i]).any()
+        fmax = p.face_presence().max(axis=1)
+        use = (p.decided < 0) & ((fmax >= 0.5) if only_union else (fmax > 0))
+        fields.append(ModelField(n, m.mesh.positions, p.tris[use], p.presence, np.nonzero(use)[0]))
     pts, dims, h_grid = grid(region[0], region[1], h)
     samples = sample(fields, pts)
     delta = blend(samples, union)
@@ -118,16 +133,20 @@ def fuse(plan: Plan) -> Surface:
     timings["faces"] = time.perf_counter() - t
     # 4. Isosurface, trimmed off the preserved faces.
     t = time.perf_counter()
-    SV, SF = J.isosurface(delta, pts, dims)
+    MV, MF = J.isosurface(delta, pts, dims)
     PV, PF = _preserved_soup(models, keep)
+    SV, SF = MV, MF
     if len(SF):
         d2, _, _ = igl.point_mesh_squared_distance(SV, PV, PF) if len(PF) else (np.full(len(SV), np.inf), None, None)
         SV, SF = J.trim(SV, SF, np.sqrt(d2) - TRIM * h)
     timings["isosurface"] = time.perf_counter() - t
-    # 5. Stitch.
+    # 5. Stitch, then remesh the junction with a graded sizing field and pair it into quads.
     t = time.perf_counter()
     out = _stitch(plan, names, models, pres, keep, SV, SF, h)
     timings["stitch"] = time.perf_counter() - t
+    t = time.perf_counter()
+    _remesh_junction(out, MV, MF, h)
+    timings["remesh"] = time.perf_counter() - t
     t = time.perf_counter()
     out.junction = sample(fields, out.positions)
     timings["birth"] = time.perf_counter() - t
@@ -137,6 +156,90 @@ def fuse(plan: Plan) -> Surface:
     timings["total"] = time.perf_counter() - t0
     out.stats["timings_s"] = {k: round(v, 4) for k, v in timings.items()}
     return out
+
+
+def _loop_lengths(s: Surface) -> tuple[np.ndarray, np.ndarray]:
+    """Preserved border vertices of the junction and the mean length of their border edges."""
+    junction = s.face_model < 0
+    F = s.triangles[junction]
+    e = np.sort(F[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+    edges, counts = np.unique(e, axis=0, return_counts=True)
+    border = edges[counts == 1]
+    length = np.linalg.norm(s.positions[border[:, 0]] - s.positions[border[:, 1]], axis=1)
+    verts = np.unique(border)
+    acc = np.zeros(len(s.positions))
+    cnt = np.zeros(len(s.positions))
+    np.add.at(acc, border.ravel(), np.repeat(length, 2))
+    np.add.at(cnt, border.ravel(), 1)
+    return verts, acc[verts] / np.maximum(cnt[verts], 1)
+
+
+def _remesh_junction(s: Surface, MV: np.ndarray, MF: np.ndarray, h: float):
+    """Remesh the junction faces in place (preserved vertices fixed), then pair into quads."""
+    from scipy.spatial import cKDTree
+
+    from .remesh import pair_quads, remesh
+
+    junction = s.face_model < 0
+    if not junction.any():
+        s.stats["quad_pairs"] = 0
+        return
+    n_pres = int((s.vertex_model >= 0).sum())
+    JF = s.triangles[junction]
+    local, JF_local = np.unique(JF, return_inverse=True)
+    JF_local = JF_local.reshape(-1, 3)
+    JV = s.positions[local]
+    fixed = local < n_pres
+    # Sizing field: each seam loop's own edge length, blended by inverse squared distance.
+    bverts, blen = _loop_lengths(s)
+    default = h / VOXEL_FACTOR
+    if len(bverts):
+        tree = cKDTree(s.positions[bverts])
+        d, i = tree.query(JV, k=min(8, len(bverts)))
+        d = np.atleast_2d(d.T).T if d.ndim == 1 else d
+        i = np.atleast_2d(i.T).T if i.ndim == 1 else i
+        w = 1.0 / (d ** 2 + (0.1 * h) ** 2)
+        target = (w * blen[i]).sum(1) / w.sum(1)
+        target = np.clip(target, 0.5 * h, None)
+    else:
+        target = np.full(len(JV), default)
+
+    def project(q):
+        _, _, C = igl.point_mesh_squared_distance(q, MV, MF)
+        return C
+
+    RV, RF, _, info = remesh(JV, JF_local, fixed, target, project if len(MF) else None)
+    used = info["used"]
+    # Map back: surviving original locals keep their global ids; new vertices are appended.
+    glob = np.empty(len(used), dtype=np.int64)
+    old = used < len(local)
+    glob[old] = local[used[old]]
+    n_new = int((~old).sum())
+    start = len(s.positions)
+    glob[~old] = start + np.arange(n_new)
+    positions = np.vstack([s.positions, RV[~old]])
+    positions[glob[old]] = RV[old]          # junction vertices moved; preserved ones did not
+    newF = glob[RF]
+    pairs = pair_quads(positions, newF)
+    paired = np.zeros(len(newF), dtype=bool)
+    order = []
+    for a, b in pairs:
+        order += [a, b]
+        paired[[a, b]] = True
+    order += list(np.nonzero(~paired)[0])
+    newF = newF[order]
+    T = np.vstack([s.triangles[~junction], newF])
+    keepF = ~junction
+    s.face_model = np.concatenate([s.face_model[keepF], np.full(len(newF), -1)])
+    s.face_source = np.concatenate([s.face_source[keepF], np.full(len(newF), -1)])
+    # Drop vertices no face uses any more (collapsed junction vertices).
+    used_v, T = np.unique(T, return_inverse=True)
+    s.triangles = T.reshape(-1, 3)
+    vm = np.concatenate([s.vertex_model, np.full(n_new, -1)])
+    vs = np.concatenate([s.vertex_source, np.full(n_new, -1)])
+    s.positions, s.vertex_model, s.vertex_source = positions[used_v], vm[used_v], vs[used_v]
+    s.stats["quad_pairs"] = len(pairs)
+    s.stats["remesh_ops"] = {k: v for k, v in info.items() if k != "used"}
 
 
 def _preserved(m, p: ModelPresence, fields, union, region, h) -> np.ndarray:
@@ -277,7 +380,7 @@ def mesh_stats(s: Surface, models, pres, h) -> dict:
                                         "p95": float(np.percentile(ratio, 95))}
         ang = _min_angles(jt)
         stats["junction_min_angle_deg"] = {"p5": float(np.percentile(ang, 5)), "median": float(np.median(ang))}
-        stats["junction_quad_ratio"] = 0.0
+        stats["junction_quad_ratio"] = 2.0 * s.stats.get("quad_pairs", 0) / max(int(junction.sum()), 1)
     return stats
 
 

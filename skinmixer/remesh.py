@@ -1,0 +1,290 @@
+"""Junction remeshing with a sizing field, then triangle pairing into quads (paper section 6.1).
+
+A small isotropic remesher (Botsch and Kobbelt 2004) whose target edge length varies
+over the surface: split edges longer than 4/3 of the local target, collapse edges
+shorter than 4/5 of it, flip edges towards valence 6 (4 on the border), relax
+tangentially and project back onto the junction's shape. Vertices on the preserved
+borders never move and border edges are never touched, so the seam stays closed and the
+preserved faces stay verbatim. The sizing field grades from one side's edge length to
+the other's (the centaur's fox edges are ~9 cm, the humanoid's ~1 cm): a single target
+leaves slivers at the coarse side.
+
+:func:`pair_quads` then pairs triangles into quads greedily, best-shaped pair first.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+
+import numpy as np
+
+
+def _normals(V, F):
+    n = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    return n
+
+
+def _edge_faces(F):
+    ef = defaultdict(list)
+    for fi, (a, b, c) in enumerate(F.tolist()):
+        for u, v in ((a, b), (b, c), (c, a)):
+            ef[(u, v) if u < v else (v, u)].append(fi)
+    return ef
+
+
+def _split(V, F, fixed, target, boundary_edges):
+    ef = _edge_faces(F)
+    cand = []
+    for e, fs in ef.items():
+        if e in boundary_edges:
+            continue
+        L = np.linalg.norm(V[e[0]] - V[e[1]])
+        t = 0.5 * (target[e[0]] + target[e[1]])
+        if L > 4.0 / 3.0 * t:
+            cand.append((-L / t, e, fs))
+    cand.sort()
+    touched = np.zeros(len(F), dtype=bool)
+    newV, newT, newF = [], [], []
+    F = F.copy()
+    n = len(V)
+    for _, (a, b), fs in cand:
+        if touched[fs].any():
+            continue
+        touched[fs] = True
+        m = n + len(newV)
+        newV.append(0.5 * (V[a] + V[b]))
+        newT.append(0.5 * (target[a] + target[b]))
+        for fi in fs:
+            tri = F[fi].tolist()
+            k = [i for i in range(3) if tri[i] not in (a, b)][0]
+            c = tri[k]
+            u, w = tri[(k + 1) % 3], tri[(k + 2) % 3]     # the split edge in this face's order
+            F[fi] = [c, u, m]
+            newF.append([c, m, w])
+    if not newV:
+        return V, F, fixed, target, 0
+    V = np.vstack([V, np.array(newV)])
+    F = np.vstack([F, np.array(newF, dtype=np.int64)])
+    fixed = np.concatenate([fixed, np.zeros(len(newV), dtype=bool)])
+    target = np.concatenate([target, np.array(newT)])
+    return V, F, fixed, target, len(newV)
+
+
+def _collapse(V, F, fixed, target, boundary_verts):
+    ef = _edge_faces(F)
+    vf = defaultdict(set)
+    for fi, tri in enumerate(F.tolist()):
+        for v in tri:
+            vf[v].add(fi)
+    alive = np.ones(len(F), dtype=bool)
+    V = V.copy()
+    F = F.copy()
+    locked = np.zeros(len(V), dtype=bool)
+    count = 0
+    cand = []
+    for e, fs in ef.items():
+        a, b = e
+        L = np.linalg.norm(V[a] - V[b])
+        t = 0.5 * (target[a] + target[b])
+        if L < 0.8 * t and len(fs) == 2 and not (fixed[a] and fixed[b]):
+            cand.append((L / t, a, b))
+    cand.sort()
+    for _, a, b in cand:
+        if locked[a] or locked[b]:
+            continue
+        if fixed[a] or (a in boundary_verts and b not in boundary_verts):
+            keep, gone = a, b
+        else:
+            keep, gone = b, a
+        if fixed[gone] or (gone in boundary_verts):
+            continue
+        fa = {f for f in vf[a] if alive[f]}
+        fb = {f for f in vf[b] if alive[f]}
+        shared = fa & fb
+        if len(shared) != 2:
+            continue
+        na = {v for f in fa for v in F[f]} - {a}
+        nb = {v for f in fb for v in F[f]} - {b}
+        opp = {v for f in shared for v in F[f]} - {a, b}
+        if (na & nb) != opp:
+            continue                          # link condition: collapsing would pinch the surface
+        pos = V[keep] if fixed[keep] or keep in boundary_verts else 0.5 * (V[a] + V[b])
+        ok = True
+        for f in (fa | fb) - shared:
+            tri = F[f].copy()
+            before = np.cross(V[tri[1]] - V[tri[0]], V[tri[2]] - V[tri[0]])
+            P = V[tri].copy()
+            P[tri == gone] = pos
+            P[tri == keep] = pos
+            after = np.cross(P[1] - P[0], P[2] - P[0])
+            if np.dot(before, after) <= 0 or np.linalg.norm(after) < 1e-12 * max(np.linalg.norm(before), 1e-30):
+                ok = False
+                break
+            for k in range(3):
+                if np.linalg.norm(P[k] - P[(k + 1) % 3]) > 4.0 / 3.0 * target[keep] * 1.2:
+                    ok = False
+            if not ok:
+                break
+        if not ok:
+            continue
+        for f in shared:
+            alive[f] = False
+        for f in fb | fa:
+            if alive[f]:
+                F[f][F[f] == gone] = keep
+                vf[keep].add(f)
+        V[keep] = pos
+        for v in na | nb | {a, b}:
+            locked[v] = True
+        count += 1
+    F = F[alive]
+    return V, F, count
+
+
+def _flip(V, F, boundary_edges, boundary_verts):
+    ef = _edge_faces(F)
+    val = np.bincount(F.ravel(), minlength=len(V)).astype(np.int64)
+    # Valence in edges = faces for interior vertices, faces + 1 on the border.
+    bv = np.zeros(len(V), dtype=bool)
+    bv[list(boundary_verts)] = True
+    val = val + bv
+    goal = np.where(bv, 4, 6)
+    touched = np.zeros(len(F), dtype=bool)
+    F = F.copy()
+    count = 0
+    for (a, b), fs in ef.items():
+        if len(fs) != 2 or (a, b) in boundary_edges or touched[fs].any():
+            continue
+        f0, f1 = fs
+        t0, t1 = F[f0].tolist(), F[f1].tolist()
+        c = [v for v in t0 if v not in (a, b)][0]
+        d = [v for v in t1 if v not in (a, b)][0]
+        if c == d:
+            continue
+        before = sum((val[x] - goal[x]) ** 2 for x in (a, b, c, d))
+        after = sum((val[x] + dv - goal[x]) ** 2 for x, dv in ((a, -1), (b, -1), (c, 1), (d, 1)))
+        if after >= before:
+            continue
+        # The new edge (c, d) must not exist and both new triangles must keep their orientation.
+        if tuple(sorted((c, d))) in ef:
+            continue
+        k = t0.index(c)
+        u, w = t0[(k + 1) % 3], t0[(k + 2) % 3]          # face 0 is (c, u, w) with edge u-w = a-b
+        n0 = np.cross(V[u] - V[c], V[w] - V[c])
+        n1 = np.cross(V[d] - V[c], V[w] - V[c])
+        n2 = np.cross(V[u] - V[c], V[d] - V[c])
+        if n1 @ n0 <= 0 or n2 @ n0 <= 0:
+            continue
+        F[f0] = [c, u, d]
+        F[f1] = [c, d, w]
+        touched[fs] = True
+        for x, dv in ((a, -1), (b, -1), (c, 1), (d, 1)):
+            val[x] += dv
+        count += 1
+    return F, count
+
+
+def _relax(V, F, fixed, project, strength=0.5):
+    n = len(V)
+    e = F[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
+    e = np.vstack([e, e[:, ::-1]])
+    nb_sum = np.zeros_like(V)
+    np.add.at(nb_sum, e[:, 0], V[e[:, 1]])
+    deg = np.bincount(e[:, 0], minlength=n)[:, None]
+    centroid = nb_sum / np.maximum(deg, 1)
+    fn = _normals(V, F)
+    vn = np.zeros_like(V)
+    for k in range(3):
+        np.add.at(vn, F[:, k], fn)
+    vn /= np.maximum(np.linalg.norm(vn, axis=1, keepdims=True), 1e-30)
+    d = centroid - V
+    d -= (d * vn).sum(1, keepdims=True) * vn
+    moved = V + strength * d
+    free = ~fixed & (deg[:, 0] > 0)
+    out = V.copy()
+    out[free] = project(moved[free]) if project is not None else moved[free]
+    return out
+
+
+def remesh(V: np.ndarray, F: np.ndarray, fixed: np.ndarray, target: np.ndarray, project=None,
+           iterations: int = 6) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
+    """Remesh a triangle mesh with a per-vertex target edge length.
+
+    Parameters
+    ----------
+    V : (n, 3); F : (m, 3)
+    fixed : (n,) bool vertices that never move (the preserved borders)
+    target : (n,) target edge length per vertex (new vertices interpolate it)
+    project : f(points (k, 3)) -> (k, 3) onto the surface's shape, or None
+
+    Returns
+    -------
+    V, F, target (per final vertex) and operation counts. Border edges (used by one
+    face) are never split, collapsed or flipped.
+    """
+    V = np.asarray(V, dtype=np.float64).copy()
+    F = np.asarray(F, dtype=np.int64).copy()
+    fixed = np.asarray(fixed, dtype=bool).copy()
+    target = np.asarray(target, dtype=np.float64).copy()
+    counts = {"split": 0, "collapse": 0, "flip": 0}
+    for _ in range(iterations):
+        ef = _edge_faces(F)
+        boundary_edges = {e for e, fs in ef.items() if len(fs) == 1}
+        boundary_verts = {v for e in boundary_edges for v in e}
+        V, F, fixed, target, k = _split(V, F, fixed, target, boundary_edges)
+        counts["split"] += k
+        V, F, k = _collapse(V, F, fixed, target, boundary_verts)
+        counts["collapse"] += k
+        ef = _edge_faces(F)
+        boundary_edges = {e for e, fs in ef.items() if len(fs) == 1}
+        boundary_verts = {v for e in boundary_edges for v in e}
+        F, k = _flip(V, F, boundary_edges, boundary_verts)
+        counts["flip"] += k
+        bfix = fixed.copy()
+        bfix[list(boundary_verts)] = True
+        V = _relax(V, F, bfix, project)
+    used, F2 = np.unique(F, return_inverse=True)
+    return V[used], F2.reshape(-1, 3), target[used], {"used": used, **counts}
+
+
+def pair_quads(V: np.ndarray, F: np.ndarray, max_corner_deviation: float = 50.0) -> list[tuple[int, int]]:
+    """Pairs of triangles (sharing an edge) that make good quads, best first.
+
+    A pair is accepted when every corner of the quad lies within ``max_corner_deviation``
+    degrees of 90 and the quad is convex; each triangle is in at most one pair.
+    """
+    ef = _edge_faces(F)
+    cand = []
+    for (a, b), fs in ef.items():
+        if len(fs) != 2:
+            continue
+        t0, t1 = F[fs[0]].tolist(), F[fs[1]].tolist()
+        c = [v for v in t0 if v not in (a, b)][0]
+        d = [v for v in t1 if v not in (a, b)][0]
+        k = t0.index(c)
+        quad = [c, t0[(k + 1) % 3], d, t0[(k + 2) % 3]]   # c, u, d, w around
+        P = V[quad]
+        dev = 0.0
+        convex = True
+        nrm = None
+        for i in range(4):
+            p0, p1, p2 = P[i - 1], P[i], P[(i + 1) % 4]
+            u, w = p0 - p1, p2 - p1
+            cosang = u @ w / max(np.linalg.norm(u) * np.linalg.norm(w), 1e-30)
+            dev = max(dev, abs(np.degrees(np.arccos(np.clip(cosang, -1, 1))) - 90))
+            cr = np.cross(w, u)
+            if nrm is None:
+                nrm = cr
+            elif cr @ nrm <= 0:
+                convex = False
+        if convex and dev <= max_corner_deviation:
+            cand.append((dev, fs[0], fs[1]))
+    cand.sort()
+    used = np.zeros(len(F), dtype=bool)
+    pairs = []
+    for _, f0, f1 in cand:
+        if used[f0] or used[f1]:
+            continue
+        used[f0] = used[f1] = True
+        pairs.append((f0, f1))
+    return pairs
