@@ -152,6 +152,7 @@ def _flip(V, F, boundary_edges, boundary_verts):
     touched = np.zeros(len(F), dtype=bool)
     F = F.copy()
     count = 0
+    created: set[tuple[int, int]] = set()
     for (a, b), fs in ef.items():
         if len(fs) != 2 or (a, b) in boundary_edges or touched[fs].any():
             continue
@@ -166,7 +167,7 @@ def _flip(V, F, boundary_edges, boundary_verts):
         if after >= before:
             continue
         # The new edge (c, d) must not exist and both new triangles must keep their orientation.
-        if tuple(sorted((c, d))) in ef:
+        if tuple(sorted((c, d))) in ef or tuple(sorted((c, d))) in created:
             continue
         k = t0.index(c)
         u, w = t0[(k + 1) % 3], t0[(k + 2) % 3]          # face 0 is (c, u, w) with edge u-w = a-b
@@ -178,6 +179,7 @@ def _flip(V, F, boundary_edges, boundary_verts):
         F[f0] = [c, u, d]
         F[f1] = [c, d, w]
         touched[fs] = True
+        created.add(tuple(sorted((c, d))))
         for x, dv in ((a, -1), (b, -1), (c, 1), (d, 1)):
             val[x] += dv
         count += 1
@@ -247,7 +249,7 @@ def remesh(V: np.ndarray, F: np.ndarray, fixed: np.ndarray, target: np.ndarray, 
     return V[used], F2.reshape(-1, 3), target[used], {"used": used, **counts}
 
 
-def pair_quads(V: np.ndarray, F: np.ndarray, max_corner_deviation: float = 50.0) -> list[tuple[int, int]]:
+def pair_quads(V: np.ndarray, F: np.ndarray, max_corner_deviation: float = 60.0) -> list[tuple[int, int]]:
     """Pairs of triangles (sharing an edge) that make good quads, best first.
 
     A pair is accepted when every corner of the quad lies within ``max_corner_deviation``

@@ -134,7 +134,9 @@ def fuse(plan: Plan) -> Surface:
     # 4. Isosurface, trimmed off the preserved faces.
     t = time.perf_counter()
     MV, MF = J.isosurface(delta, pts, dims)
-    PV, PF = _preserved_soup(models, keep)
+    # Trim against the blended bodies' preserved faces only: pieces kept whole (props,
+    # separate armour) have no cut loop, so the junction must not be cut open near them.
+    PV, PF = _preserved_soup(models, [k & (p.decided < 0) for k, p in zip(keep, pres)])
     SV, SF = MV, MF
     if len(SF):
         d2, _, _ = igl.point_mesh_squared_distance(SV, PV, PF) if len(PF) else (np.full(len(SV), np.inf), None, None)
@@ -205,8 +207,12 @@ def _remesh_junction(s: Surface, MV: np.ndarray, MF: np.ndarray, h: float):
         target = np.full(len(JV), default)
 
     def project(q):
-        _, _, C = igl.point_mesh_squared_distance(q, MV, MF)
-        return C
+        # Onto the blended shape; a cap far from it (an unpaired loop) just relaxes, or
+        # everything there would land on one nearest point.
+        # Nine tenths of the way only: two points whose nearest feature is the same mesh
+        # corner must not land on one position.
+        d2, _, C = igl.point_mesh_squared_distance(q, MV, MF)
+        return np.where((d2 < (1.5 * h) ** 2)[:, None], q + 0.9 * (C - q), q)
 
     RV, RF, _, info = remesh(JV, JF_local, fixed, target, project if len(MF) else None)
     used = info["used"]
@@ -313,6 +319,9 @@ def _stitch(plan, names, models, pres, keep, SV, SF, h) -> Surface:
     allV = np.vstack([P, SV]) if len(SV) else P
     C_pts = [allV[c] for c in C_loops]
     pairs, lone_l, lone_c = J.pair_loops(L_pts, C_pts, h / 2, PAIR * h)
+    log.debug("cut loops %s; junction loops %s; pairs %s",
+              [(len(x), np.round(allV[x].mean(0), 3).tolist()) for x in L_loops],
+              [(len(x), np.round(allV[x].mean(0), 3).tolist()) for x in C_loops], pairs)
     new_tris = [SF + n_p] if len(SF) else []
     extra = []
     flipped = 0
