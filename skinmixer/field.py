@@ -67,8 +67,16 @@ def barycentric(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> n
     return bc / np.maximum(bc.sum(1, keepdims=True), 1e-30)
 
 
-def sample(fields: list[ModelField], Q: np.ndarray) -> Samples:
-    """Signed distance, presence, closest source face and barycentrics of every model at Q (n, 3)."""
+def sample(fields: list[ModelField], Q: np.ndarray, band: float | None = None) -> Samples:
+    """Signed distance, presence, closest source face and barycentrics of every model at Q (n, 3).
+
+    With ``band``, distances are exact only within ``band`` of each mesh (libigl stops its
+    search there, 20-30x faster on a grid); farther points get ``±band`` with the winding
+    number's sign and the presence of the nearest vertex - all a blend needs away from
+    its zero set.
+    """
+    from scipy.spatial import cKDTree
+
     M, n = len(fields), len(Q)
     dist = np.full((M, n), np.inf)
     pres = np.zeros((M, n))
@@ -77,13 +85,27 @@ def sample(fields: list[ModelField], Q: np.ndarray) -> Samples:
     for i, f in enumerate(fields):
         if len(f.F) == 0:
             continue
-        S, I, C, _ = igl.signed_distance(Q, f.V, f.F, igl.SIGNED_DISTANCE_TYPE_FAST_WINDING_NUMBER)
-        tri = f.F[I]
-        bc = barycentric(C, f.V[tri[:, 0]], f.V[tri[:, 1]], f.V[tri[:, 2]])
-        dist[i] = S
-        pres[i] = (f.presence[tri] * bc).sum(axis=1)
-        face[i] = f.source_faces[I]
-        bary[i] = bc
+        if band is None:
+            S, I, C, _ = igl.signed_distance(Q, f.V, f.F, igl.SIGNED_DISTANCE_TYPE_FAST_WINDING_NUMBER)
+            near = np.ones(n, dtype=bool)
+        else:
+            S, I, C, _ = igl.signed_distance(Q, f.V, f.F, igl.SIGNED_DISTANCE_TYPE_FAST_WINDING_NUMBER,
+                                             lower_bound=-band, upper_bound=band)
+            near = np.isfinite(S) & (I >= 0) & (I < len(f.F))
+        if near.any():
+            tri = f.F[I[near]]
+            bc = barycentric(C[near], f.V[tri[:, 0]], f.V[tri[:, 1]], f.V[tri[:, 2]])
+            dist[i, near] = S[near]
+            pres[i, near] = (f.presence[tri] * bc).sum(axis=1)
+            face[i, near] = f.source_faces[I[near]]
+            bary[i, near] = bc
+        far = ~near
+        if far.any():
+            w = igl.fast_winding_number(f.V, f.F, Q[far])
+            dist[i, far] = np.where(w > 0.5, -band, band)
+            used = np.unique(f.F)
+            _, k = cKDTree(f.V[used]).query(Q[far])
+            pres[i, far] = f.presence[used[k]]
     return Samples(dist, pres, face, bary)
 
 
@@ -115,7 +137,7 @@ def blend(s: Samples, union: np.ndarray) -> np.ndarray:
     return out
 
 
-def grid(lo: np.ndarray, hi: np.ndarray, h: float, max_cells: int = 6_000_000):
+def grid(lo: np.ndarray, hi: np.ndarray, h: float, max_cells: int = 1_500_000):
     """Voxel centres covering [lo, hi] at spacing h (coarsened if it would exceed ``max_cells``).
 
     Returns

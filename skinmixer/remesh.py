@@ -121,7 +121,7 @@ def _collapse(V, F, fixed, target, boundary_verts):
                 ok = False
                 break
             for k in range(3):
-                if np.linalg.norm(P[k] - P[(k + 1) % 3]) > 4.0 / 3.0 * target[keep] * 1.2:
+                if np.linalg.norm(P[k] - P[(k + 1) % 3]) > 4.0 / 3.0 * target[keep]:   # or the split undoes it
                     ok = False
             if not ok:
                 break
@@ -209,7 +209,7 @@ def _relax(V, F, fixed, project, strength=0.5):
 
 
 def remesh(V: np.ndarray, F: np.ndarray, fixed: np.ndarray, target: np.ndarray, project=None,
-           iterations: int = 6) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
+           iterations: int = 6, max_iterations: int = 30) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
     """Remesh a triangle mesh with a per-vertex target edge length.
 
     Parameters
@@ -218,6 +218,8 @@ def remesh(V: np.ndarray, F: np.ndarray, fixed: np.ndarray, target: np.ndarray, 
     fixed : (n,) bool vertices that never move (the preserved borders)
     target : (n,) target edge length per vertex (new vertices interpolate it)
     project : f(points (k, 3)) -> (k, 3) onto the surface's shape, or None
+    iterations, max_iterations : at least / at most this many passes (it stops once
+        fewer than 1 % of the faces are split or collapsed in a pass)
 
     Returns
     -------
@@ -228,8 +230,13 @@ def remesh(V: np.ndarray, F: np.ndarray, fixed: np.ndarray, target: np.ndarray, 
     F = np.asarray(F, dtype=np.int64).copy()
     fixed = np.asarray(fixed, dtype=bool).copy()
     target = np.asarray(target, dtype=np.float64).copy()
-    counts = {"split": 0, "collapse": 0, "flip": 0}
-    for _ in range(iterations):
+    last = len(F)
+    counts = {"split": 0, "collapse": 0, "flip": 0, "iterations": 0}
+    for it in range(max_iterations):
+        if it >= iterations and last < 0.01 * len(F):
+            break                 # converged: fewer than 1 % of the faces still change
+        counts["iterations"] += 1
+        before = counts["split"] + counts["collapse"]
         ef = _edge_faces(F)
         boundary_edges = {e for e, fs in ef.items() if len(fs) == 1}
         boundary_verts = {v for e in boundary_edges for v in e}
@@ -245,6 +252,7 @@ def remesh(V: np.ndarray, F: np.ndarray, fixed: np.ndarray, target: np.ndarray, 
         bfix = fixed.copy()
         bfix[list(boundary_verts)] = True
         V = _relax(V, F, bfix, project)
+        last = counts["split"] + counts["collapse"] - before
     used, F2 = np.unique(F, return_inverse=True)
     return V[used], F2.reshape(-1, 3), target[used], {"used": used, **counts}
 

@@ -28,6 +28,7 @@ VOXEL_FACTOR = 0.8      # voxel = 0.8 x the smaller mean edge length (paper sect
 AGREE = 0.25            # a preserved face lies within 0.25 h of the blended surface
 TRIM = 1.5              # the isosurface is cut 1.5 h away from the preserved faces
 PAIR = 5.0              # loops further apart than 5 h are not partners
+BAND = 8.0              # grid distances are exact within 8 h of each surface
 
 
 @dataclass
@@ -122,7 +123,7 @@ def fuse(plan: Plan) -> Surface:
         use = (p.decided < 0) & ((fmax >= 0.5) if only_union else (fmax > 0))
         fields.append(ModelField(n, m.mesh.positions, p.tris[use], p.presence, np.nonzero(use)[0]))
     pts, dims, h_grid = grid(region[0], region[1], h)
-    samples = sample(fields, pts)
+    samples = sample(fields, pts, band=BAND * h_grid)
     delta = blend(samples, union)
     timings["field"] = time.perf_counter() - t
     # 3. Preserved faces.
@@ -176,10 +177,45 @@ def _loop_lengths(s: Surface) -> tuple[np.ndarray, np.ndarray]:
     return verts, acc[verts] / np.maximum(cnt[verts], 1)
 
 
-def _remesh_junction(s: Surface, MV: np.ndarray, MF: np.ndarray, h: float):
-    """Remesh the junction faces in place (preserved vertices fixed), then pair into quads."""
+def _sizing(s: Surface, h: float):
+    """The local input edge length as a function of position.
+
+    Every seam loop carries the length of its border edges near each point; the loops
+    are blended by inverse squared distance (one weight per loop, not per vertex, or a
+    finely tessellated loop would outvote a coarse one), so the target grades from one
+    side's resolution to the other's.
+    """
     from scipy.spatial import cKDTree
 
+    bverts, blen = _loop_lengths(s)
+    if not len(bverts):
+        return lambda q: np.full(len(q), h / VOXEL_FACTOR)
+    junction = s.triangles[s.face_model < 0]
+    e = np.sort(junction[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+    edges, counts = np.unique(e, axis=0, return_counts=True)
+    border = edges[counts == 1]
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+    idx = {v: k for k, v in enumerate(bverts)}
+    a = np.array([idx[v] for v in border[:, 0]])
+    b = np.array([idx[v] for v in border[:, 1]])
+    _, label = connected_components(coo_matrix((np.ones(len(a)), (a, b)), shape=(len(bverts),) * 2), directed=False)
+    loops = [(cKDTree(s.positions[bverts[label == c]]), blen[label == c]) for c in np.unique(label)]
+
+    def f(q):
+        num = np.zeros(len(q))
+        den = np.zeros(len(q))
+        for tree, lengths in loops:
+            d, i = tree.query(q)
+            w = 1.0 / (d ** 2 + (0.1 * h) ** 2)
+            num += w * lengths[i]
+            den += w
+        return np.clip(num / den, 0.5 * h, None)
+    return f
+
+
+def _remesh_junction(s: Surface, MV: np.ndarray, MF: np.ndarray, h: float):
+    """Remesh the junction faces in place (preserved vertices fixed), then pair into quads."""
     from .remesh import pair_quads, remesh
 
     junction = s.face_model < 0
@@ -192,19 +228,8 @@ def _remesh_junction(s: Surface, MV: np.ndarray, MF: np.ndarray, h: float):
     JF_local = JF_local.reshape(-1, 3)
     JV = s.positions[local]
     fixed = local < n_pres
-    # Sizing field: each seam loop's own edge length, blended by inverse squared distance.
-    bverts, blen = _loop_lengths(s)
-    default = h / VOXEL_FACTOR
-    if len(bverts):
-        tree = cKDTree(s.positions[bverts])
-        d, i = tree.query(JV, k=min(8, len(bverts)))
-        d = np.atleast_2d(d.T).T if d.ndim == 1 else d
-        i = np.atleast_2d(i.T).T if i.ndim == 1 else i
-        w = 1.0 / (d ** 2 + (0.1 * h) ** 2)
-        target = (w * blen[i]).sum(1) / w.sum(1)
-        target = np.clip(target, 0.5 * h, None)
-    else:
-        target = np.full(len(JV), default)
+    sizing = _sizing(s, h)
+    target = sizing(JV)
 
     def project(q):
         # Onto the blended shape; a cap far from it (an unpaired loop) just relaxes, or
@@ -383,8 +408,9 @@ def mesh_stats(s: Surface, models, pres, h) -> dict:
         "components": int(len(sizes)),
     }
     if len(jt):
-        e = np.linalg.norm(jt - np.roll(jt, -1, axis=1), axis=2)
-        ratio = e.ravel() / max(h / VOXEL_FACTOR, 1e-12)
+        e = np.linalg.norm(jt - np.roll(jt, -1, axis=1), axis=2).ravel()
+        mid = (0.5 * (jt + np.roll(jt, -1, axis=1))).reshape(-1, 3)
+        ratio = e / _sizing(s, h)(mid)
         stats["junction_edge_ratio"] = {"p5": float(np.percentile(ratio, 5)), "median": float(np.median(ratio)),
                                         "p95": float(np.percentile(ratio, 95))}
         ang = _min_angles(jt)
