@@ -124,7 +124,8 @@ def blend(s: Samples, union: np.ndarray) -> np.ndarray:
     order = np.argsort(-s.pres, axis=0, kind="stable")          # the two most present models per point
     i, j = order[0], order[1]
     cols = np.arange(n)
-    d0, d1 = s.dist[i, cols], s.dist[j, cols]
+    big = np.finfo(np.float64).max / 4      # a model with nothing near: far outside, finite
+    d0, d1 = np.minimum(s.dist[i, cols], big), np.minimum(s.dist[j, cols], big)
     p0, p1 = s.pres[i, cols], s.pres[j, cols]
     eq1 = (p0 * d0 + p1 * d1) / np.maximum(p0 + p1, 1e-12)
     out = np.where((p0 >= FULL) & (p1 < FULL), d0,
@@ -132,8 +133,8 @@ def blend(s: Samples, union: np.ndarray) -> np.ndarray:
           np.where((p0 >= FULL) & (p1 >= FULL), np.minimum(d0, d1),
           np.where((p0 <= NONE) & (p1 <= NONE), 0.5 * (d0 + d1), eq1))))
     out = np.where(union[i, j], np.minimum(d0, d1), out)
-    # A model with no mesh near the point (infinite distance) leaves the other's value.
-    out = np.where(np.isfinite(d1), out, d0)
+    # A model with no mesh at all (infinite distance) leaves the other's value.
+    out = np.where(np.isfinite(s.dist[j, cols]), out, d0)
     return out
 
 

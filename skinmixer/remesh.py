@@ -1,8 +1,8 @@
 """Junction remeshing with a sizing field, then triangle pairing into quads (paper section 6.1).
 
 A small isotropic remesher (Botsch and Kobbelt 2004) whose target edge length varies
-over the surface: split edges longer than 4/3 of the local target, collapse edges
-shorter than 4/5 of it, flip edges towards valence 6 (4 on the border), relax
+over the surface: split edges longer than 1.4 x the local target, collapse edges
+shorter than 0.8 x it, flip edges towards valence 6 (4 on the border), relax
 tangentially and project back onto the junction's shape. Vertices on the preserved
 borders never move and border edges are never touched, so the seam stays closed and the
 preserved faces stay verbatim. The sizing field grades from one side's edge length to
@@ -17,6 +17,9 @@ from __future__ import annotations
 from collections import defaultdict
 
 import numpy as np
+
+SPLIT = 1.4       # split edges longer than 1.4 x the local target
+COLLAPSE = 0.8    # collapse edges shorter than 0.8 x the local target
 
 
 def _normals(V, F):
@@ -40,7 +43,7 @@ def _split(V, F, fixed, target, boundary_edges):
             continue
         L = np.linalg.norm(V[e[0]] - V[e[1]])
         t = 0.5 * (target[e[0]] + target[e[1]])
-        if L > 4.0 / 3.0 * t:
+        if L > SPLIT * t:
             cand.append((-L / t, e, fs))
     cand.sort()
     touched = np.zeros(len(F), dtype=bool)
@@ -70,7 +73,7 @@ def _split(V, F, fixed, target, boundary_edges):
     return V, F, fixed, target, len(newV)
 
 
-def _collapse(V, F, fixed, target, boundary_verts):
+def _collapse(V, F, fixed, target, boundary_verts, forbidden):
     ef = _edge_faces(F)
     vf = defaultdict(set)
     for fi, tri in enumerate(F.tolist()):
@@ -86,7 +89,7 @@ def _collapse(V, F, fixed, target, boundary_verts):
         a, b = e
         L = np.linalg.norm(V[a] - V[b])
         t = 0.5 * (target[a] + target[b])
-        if L < 0.8 * t and len(fs) == 2 and not (fixed[a] and fixed[b]):
+        if L < COLLAPSE * t and len(fs) == 2 and not (fixed[a] and fixed[b]):
             cand.append((L / t, a, b))
     cand.sort()
     for _, a, b in cand:
@@ -108,6 +111,8 @@ def _collapse(V, F, fixed, target, boundary_verts):
         opp = {v for f in shared for v in F[f]} - {a, b}
         if (na & nb) != opp:
             continue                          # link condition: collapsing would pinch the surface
+        if any(tuple(sorted((keep, x))) in forbidden for x in (na | nb) - {keep}):
+            continue                          # would duplicate an edge of the preserved mesh
         pos = V[keep] if fixed[keep] or keep in boundary_verts else 0.5 * (V[a] + V[b])
         ok = True
         for f in (fa | fb) - shared:
@@ -121,7 +126,7 @@ def _collapse(V, F, fixed, target, boundary_verts):
                 ok = False
                 break
             for k in range(3):
-                if np.linalg.norm(P[k] - P[(k + 1) % 3]) > 4.0 / 3.0 * target[keep]:   # or the split undoes it
+                if np.linalg.norm(P[k] - P[(k + 1) % 3]) > SPLIT * max(target[a], target[b]):   # or a split undoes it
                     ok = False
             if not ok:
                 break
@@ -141,7 +146,7 @@ def _collapse(V, F, fixed, target, boundary_verts):
     return V, F, count
 
 
-def _flip(V, F, boundary_edges, boundary_verts):
+def _flip(V, F, boundary_edges, boundary_verts, forbidden):
     ef = _edge_faces(F)
     val = np.bincount(F.ravel(), minlength=len(V)).astype(np.int64)
     # Valence in edges = faces for interior vertices, faces + 1 on the border.
@@ -167,7 +172,7 @@ def _flip(V, F, boundary_edges, boundary_verts):
         if after >= before:
             continue
         # The new edge (c, d) must not exist and both new triangles must keep their orientation.
-        if tuple(sorted((c, d))) in ef or tuple(sorted((c, d))) in created:
+        if tuple(sorted((c, d))) in ef or tuple(sorted((c, d))) in created or tuple(sorted((c, d))) in forbidden:
             continue
         k = t0.index(c)
         u, w = t0[(k + 1) % 3], t0[(k + 2) % 3]          # face 0 is (c, u, w) with edge u-w = a-b
@@ -209,7 +214,7 @@ def _relax(V, F, fixed, project, strength=0.5):
 
 
 def remesh(V: np.ndarray, F: np.ndarray, fixed: np.ndarray, target: np.ndarray, project=None,
-           iterations: int = 6, max_iterations: int = 30) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
+           iterations: int = 6, max_iterations: int = 30, forbidden: set | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
     """Remesh a triangle mesh with a per-vertex target edge length.
 
     Parameters
@@ -220,6 +225,8 @@ def remesh(V: np.ndarray, F: np.ndarray, fixed: np.ndarray, target: np.ndarray, 
     project : f(points (k, 3)) -> (k, 3) onto the surface's shape, or None
     iterations, max_iterations : at least / at most this many passes (it stops once
         fewer than 1 % of the faces are split or collapsed in a pass)
+    forbidden : edges (a, b), a < b, that must not be created (edges of the surrounding
+        preserved mesh between two fixed vertices)
 
     Returns
     -------
@@ -231,6 +238,7 @@ def remesh(V: np.ndarray, F: np.ndarray, fixed: np.ndarray, target: np.ndarray, 
     fixed = np.asarray(fixed, dtype=bool).copy()
     target = np.asarray(target, dtype=np.float64).copy()
     last = len(F)
+    forbidden = forbidden or set()
     counts = {"split": 0, "collapse": 0, "flip": 0, "iterations": 0}
     for it in range(max_iterations):
         if it >= iterations and last < 0.01 * len(F):
@@ -242,12 +250,12 @@ def remesh(V: np.ndarray, F: np.ndarray, fixed: np.ndarray, target: np.ndarray, 
         boundary_verts = {v for e in boundary_edges for v in e}
         V, F, fixed, target, k = _split(V, F, fixed, target, boundary_edges)
         counts["split"] += k
-        V, F, k = _collapse(V, F, fixed, target, boundary_verts)
+        V, F, k = _collapse(V, F, fixed, target, boundary_verts, forbidden)
         counts["collapse"] += k
         ef = _edge_faces(F)
         boundary_edges = {e for e, fs in ef.items() if len(fs) == 1}
         boundary_verts = {v for e in boundary_edges for v in e}
-        F, k = _flip(V, F, boundary_edges, boundary_verts)
+        F, k = _flip(V, F, boundary_edges, boundary_verts, forbidden)
         counts["flip"] += k
         bfix = fixed.copy()
         bfix[list(boundary_verts)] = True

@@ -239,7 +239,14 @@ def _remesh_junction(s: Surface, MV: np.ndarray, MF: np.ndarray, h: float):
         d2, _, C = igl.point_mesh_squared_distance(q, MV, MF)
         return np.where((d2 < (1.5 * h) ** 2)[:, None], q + 0.9 * (C - q), q)
 
-    RV, RF, _, info = remesh(JV, JF_local, fixed, target, project if len(MF) else None)
+    # Edges of the preserved mesh between two seam vertices must not be created again.
+    lid = -np.ones(len(s.positions), dtype=np.int64)
+    lid[local] = np.arange(len(local))
+    pe = np.sort(s.triangles[~junction][:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+    pe = lid[pe]
+    pe = pe[(pe >= 0).all(axis=1)]
+    forbidden = {tuple(e) for e in np.sort(pe, axis=1).tolist()}
+    RV, RF, _, info = remesh(JV, JF_local, fixed, target, project if len(MF) else None, forbidden=forbidden)
     used = info["used"]
     # Map back: surviving original locals keep their global ids; new vertices are appended.
     glob = np.empty(len(used), dtype=np.int64)
@@ -393,19 +400,39 @@ def mesh_stats(s: Surface, models, pres, h) -> dict:
     nm_out = int((counts > 2).sum())
     nm_in = 0
     loops_in = 0
-    for m, p in zip(models, pres):
-        _, c = edge_counts(p.tris)
+    surviving = 0
+    input_border = set()
+    for mi, (m, p) in enumerate(zip(models, pres)):
+        e_in, c = edge_counts(p.tris)
         nm_in += int((c > 2).sum())
-        loops_in += len(border_loops(p.tris))
+        P = m.mesh.positions
+        input_border |= {_pos_key(P[a], P[b]) for a, b in e_in[c == 1].tolist()}
+        loops = border_loops(p.tris)
+        loops_in += len(loops)
+        # An input border loop survives when every one of its edges is on a preserved face.
+        kept = p.tris[s.face_source[s.face_model == mi]]
+        kept_edges = {tuple(e) for e in np.sort(kept[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1).tolist()}
+        for loop in loops:
+            ring = np.sort(np.stack([loop, np.roll(loop, -1)], axis=1), axis=1)
+            surviving += all(tuple(e) in kept_edges for e in ring.tolist())
+    out_border = edges[counts == 1]
+    new_border = sum(1 for a, b in out_border.tolist() if _pos_key(s.positions[a], s.positions[b]) not in input_border)
     comp = face_components(T, len(s.positions))
     sizes = np.bincount(comp)
+    # The main body: the largest component holding junction faces; which inputs it joins.
+    jcomp = comp[junction]
+    main = int(np.bincount(jcomp).argmax()) if len(jcomp) else int(sizes.argmax())
+    joined = sorted({s.models[m] for m in np.unique(s.face_model[(comp == main) & ~junction]).tolist()})
     jt = s.positions[s.triangles[junction]]
     stats = {
         "vertices": int(len(s.positions)), "faces": int(len(s.triangles)),
         "preserved_faces": int((~junction).sum()), "junction_faces": int(junction.sum()),
         "open_seam_edges": int(open_seam), "non_manifold_edges_added": max(0, nm_out - nm_in),
         "boundary_loops_in": int(loops_in), "boundary_loops_out": len(border_loops(T)),
+        "boundary_loops_surviving": int(surviving),
+        "new_border_edges": int(new_border),
         "components": int(len(sizes)),
+        "main_component_models": joined,
     }
     if len(jt):
         e = np.linalg.norm(jt - np.roll(jt, -1, axis=1), axis=2).ravel()
@@ -417,6 +444,11 @@ def mesh_stats(s: Surface, models, pres, h) -> dict:
         stats["junction_min_angle_deg"] = {"p5": float(np.percentile(ang, 5)), "median": float(np.median(ang))}
         stats["junction_quad_ratio"] = 2.0 * s.stats.get("quad_pairs", 0) / max(int(junction.sum()), 1)
     return stats
+
+
+def _pos_key(a, b):
+    a, b = tuple(a.tolist()), tuple(b.tolist())
+    return (a, b) if a <= b else (b, a)
 
 
 def _min_angles(tri: np.ndarray) -> np.ndarray:
