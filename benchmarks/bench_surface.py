@@ -1,0 +1,63 @@
+"""Per-stage timings of the skeleton and surface stages on real mixes (not a test).
+
+    python benchmarks/bench_surface.py [--repeat N] [--out timings.json]
+
+Needs ../shared/assets (or $SKINMIXER_ASSETS). Prints one JSON object per mix.
+"""
+
+import argparse
+import json
+import logging
+import os
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from skinmixer.plan import make_plan  # noqa: E402
+from skinmixer.recipe import parse_recipe  # noqa: E402
+from skinmixer.surface import fuse  # noqa: E402
+
+ASSETS = Path(os.environ.get("SKINMIXER_ASSETS", ROOT.parent / "shared" / "assets"))
+MIXES = {
+    "centaur": ({"fox": {"path": "fox.glb", "scale": 0.01}, "human": {"path": "mannequiny.glb"}},
+                [{"op": "replace", "target": "fox:b_Neck_04", "source": "human:spine_01"}]),
+    "tail": ({"man": {"path": "cesium_man.glb"}, "fox": {"path": "fox.glb", "scale": 0.01}},
+             [{"op": "attach", "target": "man:Skeleton_torso_joint_1", "source": "fox:b_Tail01_012"}]),
+    "arm_swap": ({"human": {"path": "mannequiny.glb"}, "man": {"path": "cesium_man.glb"}},
+                 [{"op": "replace", "target": "human:upperarm.l", "source": "man:Skeleton_arm_joint_L__4_"}]),
+    "robot_arm": ({"human": {"path": "mannequiny.glb"}, "robot": {"path": "robot_expressive.glb", "scale": "auto"}},
+                  [{"op": "replace", "target": "human:upperarm.r", "source": "robot:UpperArm.R"}]),
+}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--out")
+    args = ap.parse_args()
+    logging.disable(logging.WARNING)
+    results = {}
+    for name, (models, actions) in MIXES.items():
+        best = None
+        for _ in range(args.repeat):
+            t = time.perf_counter()
+            plan = make_plan(parse_recipe({"models": models, "actions": actions}, ASSETS, name))
+            t_plan = time.perf_counter() - t
+            surf = fuse(plan)
+            total = time.perf_counter() - t
+            row = {"plan_s": round(t_plan, 3), **{f"{k}_s": v for k, v in surf.stats["timings_s"].items()},
+                   "wall_s": round(total, 3), "junction_faces": surf.stats["junction_faces"],
+                   "grid": surf.stats["grid"]}
+            if best is None or row["wall_s"] < best["wall_s"]:
+                best = row
+        results[name] = best
+        print(json.dumps({"mix": name, **best}), flush=True)
+    if args.out:
+        Path(args.out).write_text(json.dumps(results, indent=2))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,50 @@
+"""Signed fields: winding-number sign, presence at the closest point, the blend rules."""
+
+import numpy as np
+
+from skinmixer.field import ModelField, Samples, blend, grid, sample
+
+
+def _sphere():
+    from skinmixer.junction import isosurface
+    pts, dims, _ = grid(-np.ones(3) * 1.3, np.ones(3) * 1.3, 0.08)
+    return isosurface(np.linalg.norm(pts, axis=1) - 1.0, pts, dims)
+
+
+def test_sign_and_presence():
+    V, F = _sphere()
+    f = ModelField("a", V, F, np.where(V[:, 0] > 0, 1.0, 0.0), np.arange(len(F)))
+    Q = np.array([[0, 0, 0], [2, 0, 0], [0.9, 0, 0], [-0.9, 0, 0]])
+    s = sample([f], Q)
+    assert s.dist[0, 0] < 0 and s.dist[0, 1] > 0
+    assert abs(s.dist[0, 1] - 1.0) < 0.01
+    assert s.pres[0, 2] > 0.9 and s.pres[0, 3] < 0.1
+    band = sample([f], Q, band=0.3)
+    assert band.dist[0, 1] == 0.3 and band.dist[0, 0] == -0.3 and abs(band.dist[0, 2] - s.dist[0, 2]) < 1e-12
+
+
+def test_open_mesh_sign_closes_the_hole():
+    V, F = _sphere()
+    keep = ~(V[F][:, :, 2] > 0.8).all(axis=1)        # cut a cap off: an open mesh
+    f = ModelField("a", V, F[keep], np.ones(len(V)), np.nonzero(keep)[0])
+    s = sample([f], np.array([[0, 0, 0.5], [0, 0, 1.5]]))
+    assert s.dist[0, 0] < 0 and s.dist[0, 1] > 0
+
+
+def test_blend_rules():
+    d = np.array([[-1.0, -1.0, 2.0, 1.0], [3.0, 3.0, -1.0, 1.0]])
+    p = np.array([[1.0, 0.5, 0.5, 0.0], [0.2, 0.5, 0.5, 0.0]])
+    s = Samples(d, p, np.zeros((2, 4), dtype=int), np.zeros((2, 4, 3)))
+    replace = blend(s, np.zeros((2, 2), dtype=bool))
+    assert replace[0] == -1.0                         # one side fully present: its distance exactly
+    assert np.isclose(replace[1], 1.0) and np.isclose(replace[2], 0.5)   # Eq. 1
+    assert replace[3] == 1.0                          # both absent: the mean
+    union = blend(s, np.ones((2, 2), dtype=bool))
+    assert np.array_equal(union, d.min(axis=0))
+
+
+def test_grid_layout_and_cap():
+    pts, dims, h = grid(np.zeros(3), np.array([1.0, 2.0, 3.0]), 0.5)
+    assert dims == (3, 5, 7) and len(pts) == 105 and np.allclose(pts[1] - pts[0], [0.5, 0, 0])
+    pts, dims, h = grid(np.zeros(3), np.ones(3) * 10, 0.01, max_cells=10_000)
+    assert np.prod(dims) <= 10_000 and h > 0.01

@@ -1,0 +1,54 @@
+"""The sizing-field remesher and quad pairing."""
+
+import numpy as np
+
+from skinmixer.remesh import pair_quads, remesh
+from skinmixer.topology import border_loops, edge_counts
+
+
+def _disc(n=24, rings=8):
+    """A planar disc: fine triangles, boundary ring of n vertices."""
+    pts, tris = [[0.0, 0.0, 0.0]], []
+    for r in range(1, rings + 1):
+        t = 2 * np.pi * (np.arange(n) + 0.5 * (r % 2)) / n
+        pts += np.stack([r * np.cos(t), r * np.sin(t), 0 * t], 1).tolist()
+    P = np.array(pts) / rings
+    for k in range(n):
+        tris.append([0, 1 + k, 1 + (k + 1) % n])
+    for r in range(1, rings):
+        a0, b0 = 1 + (r - 1) * n, 1 + r * n
+        for k in range(n):
+            a, a1, b, b1 = a0 + k, a0 + (k + 1) % n, b0 + k, b0 + (k + 1) % n
+            tris += [[a, b, b1], [a, b1, a1]]
+    return P, np.array(tris)
+
+
+def test_boundary_is_kept_and_sizes_follow_the_target():
+    V, F = _disc()
+    ring = border_loops(F)[0]
+    fixed = np.zeros(len(V), dtype=bool)
+    fixed[ring] = True
+    target = np.full(len(V), 0.25)
+    RV, RF, _, info = remesh(V, F, fixed, target, project=lambda q: q * [1, 1, 0])
+    old_ring = V[ring]
+    new_ring = RV[border_loops(RF)[0]]
+    assert len(new_ring) == len(old_ring)
+    assert set(map(tuple, np.round(new_ring, 12))) == set(map(tuple, np.round(old_ring, 12)))
+    e, counts = edge_counts(RF)
+    assert counts.max() == 2
+    inner = ~np.isin(e, border_loops(RF)[0]).any(axis=1)
+    lengths = np.linalg.norm(RV[e[inner, 0]] - RV[e[inner, 1]], axis=1)
+    assert 0.15 < np.median(lengths) < 0.35
+    assert len(RF) < len(F)
+
+
+def test_pair_quads_pairs_a_triangulated_grid():
+    xs = np.arange(5)
+    V = np.array([[x, y, 0.0] for y in xs for x in xs])
+    F = []
+    for y in range(4):
+        for x in range(4):
+            a = y * 5 + x
+            F += [[a, a + 1, a + 6], [a, a + 6, a + 5]]
+    pairs = pair_quads(V, np.array(F))
+    assert len(pairs) == 16
