@@ -85,6 +85,35 @@ def _cmd_plan(args) -> int:
     return 0
 
 
+def _cmd_mix(args) -> int:
+    from pathlib import Path
+
+    from .gltf import write
+    from .mix import mix
+    from .recipe import RecipeError
+
+    recipe = recipe_from_args(args)
+    out = Path(args.output)
+    inputs = {Path(s.path).resolve() for s in recipe.models.values()}
+    if out.resolve() in inputs:
+        raise RecipeError("command line", "-o", f"{out} is one of the inputs; refusing to overwrite it")
+    if not out.parent.exists():
+        raise RecipeError("command line", "-o", f"folder {out.parent} does not exist")
+    log = logging.getLogger("skinmixer")
+    result = mix(recipe, stage=lambda name, sec: log.info("%-10s %7.2f s", name, sec))
+    write(result.model, out)
+    if args.report:
+        rp = Path(args.report)
+        tmp = rp.with_name(f".{rp.name}.tmp")
+        tmp.write_text(json.dumps(result.report, indent=2))
+        tmp.replace(rp)
+    st = result.report["mesh"]
+    log.info("wrote %s: %d joints, %d vertices, %d faces (%d junction), %d clips, open seam edges %d",
+             out, result.model.skeleton.n_joints, st["vertices"], st["faces"], st["junction_faces"],
+             len(result.model.clips), st["open_seam_edges"])
+    return 0
+
+
 def _cmd_samples(args) -> int:
     from .samples import generate
 
@@ -113,6 +142,11 @@ def build_parser() -> argparse.ArgumentParser:
     _add_recipe_arguments(plan)
     plan.add_argument("--json", action="store_true", help="print JSON instead of text")
     plan.set_defaults(run=_cmd_plan)
+    mixp = sub.add_parser("mix", parents=[common], help="mix models into one rigged, skinned, animated glb")
+    _add_recipe_arguments(mixp)
+    mixp.add_argument("-o", "--output", required=True, metavar="OUT.glb", help="output glb (written atomically)")
+    mixp.add_argument("--report", metavar="REPORT.json", help="also write the quality report")
+    mixp.set_defaults(run=_cmd_mix)
     samples = sub.add_parser("samples", parents=[common], help="write the generated sample characters and demo recipes")
     samples.add_argument("--out", default="sample_assets", metavar="DIR", help="output folder (default sample_assets)")
     samples.add_argument("--sheet", metavar="PNG", help="also render a contact sheet (needs the viewer extra)")

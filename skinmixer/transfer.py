@@ -1,0 +1,212 @@
+"""Skinning weights and vertex attributes of the blended mesh (paper section 7).
+
+One mechanism for every attribute, driven by the surface stage's birth records:
+
+* preserved vertices copy their source's values (weights through the bone map B_i:
+  weights of source joints that map to the same output joint are summed);
+* junction vertices interpolate, for every input, the values at the closest point on its
+  surface (barycentric on the closest face, not the nearest vertex), and blend the inputs
+  by their presence there (the field's blend factor); a vertex no input reaches takes the
+  weights of the nearest weighted vertex;
+* weights are then cut to the 4 largest and renormalized (glTF's JOINTS_0 / WEIGHTS_0;
+  the prototype skipped this).
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .model import Materials, Skin
+from .plan import Plan
+from .surface import Surface
+
+MAX_INFLUENCES = 4
+
+
+@dataclass
+class Transferred:
+    """Weights and attributes of every output vertex, plus the report's ``weights`` section."""
+
+    skin: Skin
+    normals: np.ndarray
+    uvs: list[np.ndarray]
+    colors: list[np.ndarray]
+    face_material: np.ndarray
+    materials: Materials
+    stats: dict
+
+
+def remapped_weights(plan: Plan, model: str) -> np.ndarray:
+    """(V_i, J_R) dense weights of a source model through its bone map B_i."""
+    m = plan.models[model]
+    target, _ = plan.bone_maps[model]
+    out_j = target[m.skin.joints]                     # (V, K) output joint of each influence
+    V = m.mesh.n_vertices
+    W = np.zeros((V, plan.skeleton.n_joints))
+    np.add.at(W, (np.repeat(np.arange(V), m.skin.joints.shape[1]), out_j.ravel()), m.skin.weights.ravel())
+    return W
+
+
+def cap_weights(W: np.ndarray, k: int = MAX_INFLUENCES) -> Skin:
+    """Sparse top-k skin from dense (V, J) weights, renormalized; sorted by decreasing weight."""
+    order = np.argsort(-W, axis=1, kind="stable")[:, :k]
+    w = np.take_along_axis(W, order, 1)
+    w = np.where(w > 1e-6, w, 0.0)
+    s = w.sum(axis=1, keepdims=True)
+    w = w / np.where(s > 0, s, 1.0)
+    j = np.where(w > 0, order, 0)
+    return Skin(j.astype(np.int64), w)
+
+
+def _blend_factors(s: Surface) -> np.ndarray:
+    """(M, V) weights of each input at each junction vertex: presence at the closest point,
+    normalized; where no input is present, the nearest input wins."""
+    j = s.junction
+    valid = j.face >= 0
+    p = np.where(valid, j.pres, 0.0)
+    tot = p.sum(axis=0)
+    alpha = np.where(tot > 1e-9, p / np.where(tot > 1e-9, tot, 1.0), 0.0)
+    none = (tot <= 1e-9) & valid.any(axis=0)
+    if none.any():
+        d = np.where(valid, np.abs(j.dist), np.inf)
+        alpha[:, none] = 0.0
+        alpha[np.argmin(d[:, none], axis=0), np.nonzero(none)[0]] = 1.0
+    return alpha
+
+
+def _interpolate(plan: Plan, s: Surface, values: dict[str, np.ndarray], verts: np.ndarray, alpha: np.ndarray):
+    """Blend per-model per-vertex ``values`` ({model: (V_m, C)}) at junction vertices ``verts``."""
+    C = next(iter(values.values())).shape[1]
+    out = np.zeros((len(verts), C))
+    for mi, name in enumerate(s.models):
+        a = alpha[mi, verts]
+        use = a > 0
+        if not use.any():
+            continue
+        faces = s.junction.face[mi, verts[use]]
+        tri = plan.models[name].mesh.triangles[faces]
+        bc = s.junction.bary[mi, verts[use]]
+        val = values[name]
+        out[use] += a[use, None] * np.einsum("vk,vkc->vc", bc, val[tri])
+    return out
+
+
+def _vertex_normals(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    fn = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    vn = np.zeros_like(V)
+    for k in range(3):
+        np.add.at(vn, F[:, k], fn)
+    return vn / np.maximum(np.linalg.norm(vn, axis=1, keepdims=True), 1e-20)
+
+
+def merge_materials(plan: Plan, s: Surface) -> tuple[Materials, np.ndarray, int]:
+    """All inputs' materials in one list (textures and images renumbered) plus a junction material.
+
+    Returns the Materials, the per-model offset into the merged material list, and the
+    junction material's index.
+    """
+    out = Materials()
+    offsets = []
+    ext = set()
+    colours = []
+    for name in s.models:
+        mats = plan.models[name].materials
+        t0, s0, i0 = len(out.textures), len(out.samplers), len(out.images)
+        offsets.append(len(out.materials))
+        for m in mats.materials:
+            m = copy.deepcopy(m)
+            stack = [m]
+            while stack:
+                o = stack.pop()
+                if isinstance(o, dict):
+                    for k, v in o.items():
+                        if k.endswith("Texture") and isinstance(v, dict) and "index" in v:
+                            v["index"] += t0
+                        elif isinstance(v, (dict, list)):
+                            stack.append(v)
+                elif isinstance(o, list):
+                    stack.extend(o)
+            out.materials.append(m)
+            colours.append(m.get("pbrMetallicRoughness", {}).get("baseColorFactor", [1, 1, 1, 1]))
+        for t in mats.textures:
+            t = copy.deepcopy(t)
+            if "sampler" in t:
+                t["sampler"] += s0
+            if "source" in t:
+                t["source"] += i0
+            out.textures.append(t)
+        out.samplers += copy.deepcopy(mats.samplers)
+        out.images += list(mats.images)
+        ext |= set(mats.extensions)
+    base = np.mean(colours, axis=0).tolist() if colours else [0.8, 0.8, 0.8, 1.0]
+    out.materials.append({"name": "junction", "pbrMetallicRoughness": {
+        "baseColorFactor": [float(x) for x in base], "metallicFactor": 0.0, "roughnessFactor": 0.8}})
+    out.extensions = sorted(ext)
+    return out, np.array(offsets, dtype=np.int64), len(out.materials) - 1
+
+
+def transfer(plan: Plan, s: Surface) -> Transferred:
+    """Weights, normals, UVs, colours and materials of every vertex and face of ``s``."""
+    nV = len(s.positions)
+    J = plan.skeleton.n_joints
+    junction = np.nonzero(s.vertex_model < 0)[0]
+    alpha = _blend_factors(s)
+    remapped = {n: remapped_weights(plan, n) for n in s.models}
+    W = np.zeros((nV, J))
+    for mi, n in enumerate(s.models):
+        sel = s.vertex_model == mi
+        W[sel] = remapped[n][s.vertex_source[sel]]
+    if len(junction):
+        W[junction] = _interpolate(plan, s, remapped, junction, alpha)
+    # Fallback: any vertex still without weight takes its nearest weighted vertex's.
+    empty = W.sum(axis=1) <= 1e-9
+    fallback = int(empty.sum())
+    if fallback and (~empty).any():
+        _, k = cKDTree(s.positions[~empty]).query(s.positions[empty])
+        W[empty] = W[np.nonzero(~empty)[0][k]]
+    skin = cap_weights(W)
+    # Preserved vertices must keep their (remapped) weights exactly.
+    l1 = 0.0
+    for mi, n in enumerate(s.models):
+        sel = np.nonzero(s.vertex_model == mi)[0]
+        if len(sel):
+            ref = cap_weights(remapped[n][s.vertex_source[sel]]).dense(J)
+            l1 = max(l1, float(np.abs(Skin(skin.joints[sel], skin.weights[sel]).dense(J) - ref).sum(axis=1).max()))
+    # Normals: the sources' on preserved vertices, recomputed on the junction.
+    normals = _vertex_normals(s.positions, s.triangles)
+    for mi, n in enumerate(s.models):
+        src = plan.models[n].mesh
+        sel = s.vertex_model == mi
+        if src.normals is not None:
+            normals[sel] = src.normals[s.vertex_source[sel]]
+    n_uv = max(len(plan.models[n].mesh.uvs) for n in s.models)
+    n_col = max(len(plan.models[n].mesh.colors) for n in s.models)
+    uvs = [np.zeros((nV, 2)) for _ in range(n_uv)]
+    colors = [np.ones((nV, 4)) for _ in range(n_col)]
+    for mi, n in enumerate(s.models):
+        src = plan.models[n].mesh
+        sel = s.vertex_model == mi
+        for k, uv in enumerate(src.uvs):
+            uvs[k][sel] = uv[s.vertex_source[sel]]
+        for k, c in enumerate(src.colors):
+            colors[k][sel] = c[s.vertex_source[sel]]
+    if len(junction) and n_col:
+        for k in range(n_col):
+            vals = {n: (plan.models[n].mesh.colors[k] if k < len(plan.models[n].mesh.colors)
+                        else np.ones((plan.models[n].mesh.n_vertices, 4))) for n in s.models}
+            colors[k][junction] = _interpolate(plan, s, vals, junction, alpha)
+    materials, offsets, jmat = merge_materials(plan, s)
+    face_material = np.full(len(s.triangles), jmat, dtype=np.int64)
+    for mi, n in enumerate(s.models):
+        sel = s.face_model == mi
+        src_mat = plan.models[n].mesh.face_material[s.face_source[sel]]
+        face_material[sel] = np.where(src_mat >= 0, src_mat + offsets[mi], -1)
+    sums = skin.weights.sum(axis=1)
+    stats = {"max_influences": int((skin.weights > 0).sum(axis=1).max()),
+             "max_sum_error": float(np.abs(sums - 1).max()), "preserved_weight_l1": l1,
+             "fallback_vertices": fallback}
+    return Transferred(skin, normals, uvs, colors, face_material, materials, stats)
