@@ -81,7 +81,11 @@ def transfer_clip(plan: Plan, model_name: str, clip: Clip, fps: int = FPS) -> Cl
         else:
             # Top of a grafted part: its source rotation, on its new parent, without sliding.
             t = np.repeat(sk_r.translations[k][None], nF, axis=0)
-            r = _world_aligned_rotation(src, j, R[:, j])
+            rw = _world_aligned_rotation(src, j, R[:, j])
+            # ... from world-aligned frames into the output joint's own and its parent's.
+            rk = matrix_to_quat(_rot_part(B[k]))
+            rp = matrix_to_quat(_rot_part(B[p]))
+            r = quat_mul(np.broadcast_to(rp * [-1, -1, -1, 1], rw.shape), quat_mul(rw, np.broadcast_to(rk, rw.shape)))
             s = np.repeat(S[:, j, :1], 3, axis=1) if np.ptp(S[:, j], axis=1).max() < 1e-6 else np.ones((nF, 3))
         r = quat_normalize(r)
         # Keep quaternion signs continuous so LINEAR interpolation takes the short way.

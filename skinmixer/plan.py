@@ -21,6 +21,7 @@ from .model import Model, Skeleton
 from .normalize import height, normalize
 from .posing import apply_pose, propagate_translations, translate_joints
 from .recipe import GRAFTS, Action, JointRef, Recipe, RecipeError, base_model, check_recipe
+from .transforms import decompose_matrix, invert_affine
 
 
 @dataclass
@@ -52,7 +53,8 @@ class Plan:
     ----------
     recipe : Recipe
     models : {name: Model} prepared inputs (normalized, scaled, posed, positioned)
-    skeleton : Skeleton, S_R (rotation-free, rest = bind)
+    skeleton : Skeleton, S_R (rest = bind; binds are pure translations except for joints
+        copied from a squash-and-stretch joint, which keep their source's frame)
     origins : per output joint, the input joints it was made from (fused joints have two)
     kept : {model: (J_m,) bool} input joints present in S_R
     geometry : {model: (J_m,) bool} joints whose weighted geometry survives
@@ -216,7 +218,7 @@ def _output_skeleton(rec: Recipe, models: dict[str, Model], kept: dict, order: l
             used.add(name)
             names_of[(m, int(j))] = name
     donor_nodes = {n for nodes in fusions.values() for n in nodes}
-    names, parents, pos, origins = [], [], [], []
+    names, parents, binds, origins = [], [], [], []
     base = order[0]
     bsk = models[base].skeleton
     starts = [(base, int(j), -1) for j in np.nonzero(kept[base])[0]
@@ -228,7 +230,7 @@ def _output_skeleton(rec: Recipe, models: dict[str, Model], kept: dict, order: l
         k = len(names)
         names.append(names_of[(m, j)])
         parents.append(parent)
-        pos.append(sk.bind_matrices[j, :3, 3])
+        binds.append(sk.bind_matrices[j])
         origins.append([Origin(m, sk.names[j])])
         out_of[m][j] = k
         children = [(m, int(c), k) for c in sk.children()[j] if kept[m][c]]
@@ -238,12 +240,14 @@ def _output_skeleton(rec: Recipe, models: dict[str, Model], kept: dict, order: l
             children += [(dm, int(c), k) for c in models[dm].skeleton.children()[F] if kept[dm][c]]
         stack.extend(reversed([c for c in children if (c[0], c[1]) not in donor_nodes]))
     J = len(names)
-    P = np.array(pos)
     par = np.array(parents, dtype=np.int64)
-    local = P - np.where(par[:, None] >= 0, P[np.maximum(par, 0)], 0.0)
-    bind = np.tile(np.eye(4), (J, 1, 1))
-    bind[:, :3, 3] = P
-    sk_r = Skeleton(names, par, local, np.tile([0.0, 0, 0, 1], (J, 1)), np.ones((J, 3)), bind)
+    # Each output joint takes its source's bind frame: a pure translation for the usual
+    # rotation-free joint, the source's own frame for a squash-and-stretch one (normalize),
+    # so that every copied clip stays exact. Rest = bind.
+    bind = np.stack(binds)
+    local_m = np.stack([bind[k] if par[k] < 0 else invert_affine(bind[par[k]]) @ bind[k] for k in range(J)])
+    t, r, sc, _ = decompose_matrix(local_m)
+    sk_r = Skeleton(names, par, t, r, sc, bind)
     for m in models:
         missing = np.nonzero(kept[m] & (out_of[m] < 0))[0]
         if missing.size:

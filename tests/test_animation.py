@@ -1,0 +1,73 @@
+"""Clip transfer to the output skeleton (paper section 8, first part)."""
+
+import numpy as np
+import pytest
+
+from conftest import ROOT
+from skinmixer.animation import frame_times
+from skinmixer.mix import mix
+from skinmixer.model import Clip, Track
+from skinmixer.normalize import free_mask
+from skinmixer.skinning import local_poses
+
+SAMPLES = ROOT / "sample_assets"
+
+
+def test_frame_times_cover_the_clip_at_30_fps():
+    c = Clip("c", [Track(0, "rotation", np.array([0.1, 1.0]), np.tile([0, 0, 0, 1.0], (2, 1)))])
+    t = frame_times(c)
+    assert t[0] == pytest.approx(0.1) and t[-1] == pytest.approx(1.0)
+    assert np.allclose(np.diff(t)[:-1], 1 / 30)
+    single = Clip("s", [Track(0, "rotation", np.array([0.5]), np.array([[0, 0, 0, 1.0]]))])
+    assert len(frame_times(single)) == 1
+
+
+@pytest.fixture(scope="module")
+def centaur():
+    res = {}
+    import skinmixer.mix as M
+    orig = M._animation_report
+
+    def keep(plan, surf, model):
+        res["plan"] = plan
+        return orig(plan, surf, model)
+    M._animation_report = keep
+    try:
+        r = mix(SAMPLES / "centaur.mix.json")
+    finally:
+        M._animation_report = orig
+    return r, res["plan"]
+
+
+def test_every_clip_is_completed(centaur):
+    r, plan = centaur
+    names = [c.name for c in r.model.clips]
+    assert names == [f"{m}.{c.name}" for m in plan.order for c in plan.models[m].clips]
+    for a in r.report["animations"]:
+        assert a["frames"] >= 2 and np.isfinite(a["jitter_ratio"]), a
+
+
+def test_own_bones_keep_the_source_local_rotations(centaur):
+    r, plan = centaur
+    for out_clip in r.model.clips:
+        src_name, clip_name = out_clip.name.split(".", 1)
+        src = plan.models[src_name]
+        sclip = src.clip(clip_name)
+        free = free_mask(src)
+        times = out_clip.tracks[0].times
+        _, R, _ = local_poses(src.skeleton, sclip, times)
+        _, Ro, _ = local_poses(r.model.skeleton, out_clip, times)
+        checked = 0
+        for k, origins in enumerate(plan.origins):
+            p = r.model.skeleton.parents[k]
+            mine = [o for o in origins if o.model == src_name]
+            if not mine or p < 0 or not any(o.model == src_name for o in plan.origins[p]):
+                continue
+            j = src.skeleton.index(mine[0].joint)
+            jp = src.skeleton.parents[j]
+            if not free[j] or jp < 0 or not free[jp]:
+                continue
+            dots = np.abs(np.sum(R[:, j] * Ro[:, k], axis=1))
+            assert np.allclose(dots, 1.0, atol=1e-6), (out_clip.name, r.model.skeleton.names[k])
+            checked += 1
+        assert checked > 5

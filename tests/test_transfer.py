@@ -1,0 +1,78 @@
+"""Weights and attributes of mixed meshes (paper section 7)."""
+
+import numpy as np
+import pytest
+
+from conftest import ASSETS, ROOT, asset
+from skinmixer.mix import mix
+from skinmixer.skinning import pose
+
+SAMPLES = ROOT / "sample_assets"
+RECIPES = {
+    "centaur": ({"fox": {"path": "fox.glb", "scale": 0.01}, "human": {"path": "mannequiny.glb"}},
+                [{"op": "replace", "target": "fox:b_Neck_04", "source": "human:spine_01"}]),
+    "tail": ({"man": {"path": "cesium_man.glb"}, "fox": {"path": "fox.glb", "scale": 0.01}},
+             [{"op": "attach", "target": "man:Skeleton_torso_joint_1", "source": "fox:b_Tail01_012"}]),
+    "arm_swap": ({"human": {"path": "mannequiny.glb"}, "man": {"path": "cesium_man.glb"}},
+                 [{"op": "replace", "target": "human:upperarm.l", "source": "man:Skeleton_arm_joint_L__4_"}]),
+}
+
+
+@pytest.fixture(scope="module", params=sorted(RECIPES))
+def result(request):
+    asset("fox")
+    models, actions = RECIPES[request.param]
+    models = {k: dict(v, path=str(ASSETS / v["path"])) for k, v in models.items()}
+    return mix({"models": models, "actions": actions, "animations": "all", "name": request.param})
+
+
+def test_weights_are_valid(result):
+    skin = result.model.skin
+    n = (skin.weights > 0).sum(axis=1)
+    assert n.min() >= 1 and n.max() <= 4
+    assert np.abs(skin.weights.sum(axis=1) - 1).max() < 1e-6
+    w = result.report["weights"]
+    assert w["preserved_weight_l1"] == 0 and w["max_influences"] <= 4
+
+
+def test_no_vertex_is_weighted_only_to_far_joints(result):
+    """Each vertex's nearest influencing bone is within 3x its nearest bone overall (+ a voxel)."""
+    m = result.model
+    sk = m.skeleton
+    P = sk.bind_matrices[:, :3, 3]
+    kids = sk.children()
+    segs, owner = [], []
+    for j in range(sk.n_joints):
+        for c in kids[j] or [j]:
+            segs.append((P[j], P[c]))
+            owner.append(j)
+    segs, owner = np.array(segs), np.array(owner)
+    a, b = segs[:, 0], segs[:, 1]
+    ab = b - a
+    V = m.mesh.positions
+    t = np.clip(np.einsum("vsk,sk->vs", V[:, None] - a[None], ab) / np.maximum((ab * ab).sum(1), 1e-18), 0, 1)
+    d = np.linalg.norm(V[:, None] - (a[None] + t[..., None] * ab[None]), axis=2)       # (V, S)
+    nearest_any = d.min(axis=1)
+    infl = np.zeros((len(V), sk.n_joints), dtype=bool)
+    np.put_along_axis(infl, m.skin.joints, m.skin.weights > 0, axis=1)
+    d_infl = np.where(infl[:, owner], d, np.inf).min(axis=1)
+    h = result.report["mesh"]["voxel"]
+    bad = d_infl > 3 * nearest_any + 2 * h
+    assert bad.mean() < 0.01, bad.sum()
+
+
+def test_rest_pose_is_the_mesh_and_far_field_is_exact(result):
+    m = result.model
+    diag = np.linalg.norm(np.ptp(m.mesh.positions, axis=0))
+    assert np.abs(pose(m) - m.mesh.positions).max() / diag < 1e-6
+    for a in result.report["animations"]:
+        assert a["far_field_error"] < 1e-5, a
+
+
+def test_materials_and_uvs_are_carried(result):
+    m = result.model
+    mats = m.materials.materials
+    assert mats[-1]["name"] == "junction"
+    assert (m.mesh.face_material[: result.report["mesh"]["preserved_faces"]] >= -1).all()
+    assert len(m.mesh.uvs) >= 1 and all(u.shape == (m.mesh.n_vertices, 2) for u in m.mesh.uvs)
+    assert m.mesh.normals is not None and np.allclose(np.linalg.norm(m.mesh.normals, axis=1), 1, atol=1e-6)
