@@ -4,12 +4,14 @@ An implementation of *SkinMixer: Blending 3D Animated Models* (Nuvoli et al., SI
 as a glb-in, glb-out tool.
 """
 
-from .errors import GltfError, SkinmixerError
-from .gltf import read as load
-from .gltf import write as save
-from .model import Clip, Materials, Mesh, Model, Skeleton, Skin, Track
-
 __version__ = "0.1.0"
 
-__all__ = ["load", "save", "Model", "Mesh", "Skeleton", "Skin", "Clip", "Track", "Materials",
-           "SkinmixerError", "GltfError", "__version__"]
+from .errors import GltfError, SkinmixerError  # noqa: E402
+from .gltf import read as load  # noqa: E402
+from .gltf import write as save  # noqa: E402
+from .model import Clip, Materials, Mesh, Model, Skeleton, Skin, Track  # noqa: E402
+from .pipeline import Result, mix  # noqa: E402
+from .recipe import Recipe, RecipeError, load_recipe  # noqa: E402
+
+__all__ = ["mix", "Result", "Recipe", "RecipeError", "load_recipe", "load", "save", "Model", "Mesh", "Skeleton",
+           "Skin", "Clip", "Track", "Materials", "SkinmixerError", "GltfError", "__version__"]

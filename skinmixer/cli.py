@@ -89,7 +89,7 @@ def _cmd_mix(args) -> int:
     from pathlib import Path
 
     from .gltf import write
-    from .mix import mix
+    from .pipeline import mix
     from .recipe import RecipeError
 
     recipe = recipe_from_args(args)

@@ -5,7 +5,7 @@ import pytest
 
 from conftest import ROOT
 from skinmixer.animation import frame_times
-from skinmixer.mix import mix
+from skinmixer.pipeline import mix
 from skinmixer.model import Clip, Track
 from skinmixer.normalize import free_mask
 from skinmixer.skinning import local_poses
@@ -25,7 +25,7 @@ def test_frame_times_cover_the_clip_at_30_fps():
 @pytest.fixture(scope="module")
 def centaur():
     res = {}
-    import skinmixer.mix as M
+    import skinmixer.pipeline as M
     orig = M._animation_report
 
     def keep(plan, surf, model):

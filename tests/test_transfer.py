@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from conftest import ASSETS, ROOT, asset
-from skinmixer.mix import mix
+from skinmixer.pipeline import mix
 from skinmixer.skinning import pose
 
 SAMPLES = ROOT / "sample_assets"
