@@ -1,4 +1,4 @@
-"""Clips of the output skeleton (paper section 8): resampling and transfer of each source clip.
+"""Clips of the output skeleton (paper section 8): resampling, transfer and completion.
 
 Every source clip is resampled at 30 fps. The output joints that come from the clip's own
 model are driven exactly: each keeps the source's skinning transform relative to its
@@ -7,9 +7,14 @@ float noise); the top joint of a grafted part (the fused joint) takes the source
 world-aligned local rotation, so the part moves on its new parent without sliding; the
 root takes the source's root motion when the clip's model owns the root.
 
-Joints from the other models keep their rest pose in this version and ride on their
-parents; choosing their rotations among the other models' keyframes (the paper's
-completion) is the next step.
+The joints of the other models are **completed** (section 8.1): for every frame, one
+keyframe is chosen among all frames of all clips of the joints' own model, by the
+keyframe-to-keyframe similarity of the paper (both poses mapped onto S_R by the bone
+maps, global rotations by forward kinematics, |q . q'| per joint weighted by the maps'
+confidences) with the temporal window (neighbours at distance 1 and 2 weighted 0.2 and
+0.1). Instead of the paper's per-frame argmax, the choice is a Viterbi path with a small
+cost for leaving the candidate clip's own frame order, computed for all frames at once
+from a T x C score matrix; a light temporal smoothing follows.
 """
 
 from __future__ import annotations
@@ -22,6 +27,8 @@ from .skinning import global_transforms, local_poses
 from .transforms import decompose_matrix, invert_affine, matrix_to_quat, quat_mul, quat_normalize
 
 FPS = 30
+WINDOW = (0.2, 0.1)        # weights of the neighbours at distance 1 and 2 (paper section 8.1)
+JUMP_COST = 0.2            # Viterbi cost of leaving the candidate clip's frame order (see README)
 
 
 def frame_times(clip: Clip, fps: int = FPS) -> np.ndarray:
@@ -50,7 +57,27 @@ def _rot_part(m: np.ndarray) -> np.ndarray:
     return a / np.linalg.norm(a, axis=0, keepdims=True)
 
 
-def transfer_clip(plan: Plan, model_name: str, clip: Clip, fps: int = FPS) -> Clip:
+class _Candidates:
+    """Every frame of every clip of one model, as local rotations and mapped onto S_R."""
+
+    def __init__(self, plan: Plan, name: str, fps: int):
+        m = plan.models[name]
+        target, conf = plan.bone_maps[name]
+        self.local, self.mapped, self.loop = [], [], []
+        for c in m.clips:
+            loc = _rotations(m, c, frame_times(c, fps))
+            g, self.weight = _mapped_globals(loc, target, conf, plan.skeleton)
+            self.local.append(loc)
+            self.mapped.append(g)
+            self.loop.append(_loops(loc))
+        if not m.clips:     # a model without clips offers its rest pose
+            loc = np.tile([0.0, 0, 0, 1], (1, m.skeleton.n_joints, 1))
+            g, self.weight = _mapped_globals(loc, target, conf, plan.skeleton)
+            self.local, self.mapped, self.loop = [loc], [g], [False]
+        self.all_local = np.concatenate(self.local)
+
+
+def transfer_clip(plan: Plan, model_name: str, clip: Clip, fps: int = FPS, candidates: dict | None = None) -> Clip:
     """One output clip driven by ``clip`` of input ``model_name`` (see the module docstring)."""
     sk_r = plan.skeleton
     src = plan.models[model_name]
@@ -97,18 +124,157 @@ def transfer_clip(plan: Plan, model_name: str, clip: Clip, fps: int = FPS) -> Cl
             tracks.append(Track(k, "translation", times.copy(), t))
         if np.abs(s - 1).max() > 1e-6:
             tracks.append(Track(k, "scale", times.copy(), s))
+    tracks += _completed_tracks(plan, model_name, clip, times, driver, candidates if candidates is not None else {}, fps)
     return Clip(f"{model_name}.{clip.name}", tracks)
+
+
+def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps) -> list[Track]:
+    """Rotation tracks of the joints no input of this clip drives, from chosen keyframes."""
+    sk_r = plan.skeleton
+    src = plan.models[model_name]
+    by_model: dict[str, list[tuple[int, int]]] = {}
+    for k, origins in enumerate(plan.origins):
+        if driver[k] >= 0:
+            continue
+        o = origins[0]
+        by_model.setdefault(o.model, []).append((k, plan.models[o.model].skeleton.index(o.joint)))
+    if not by_model:
+        return []
+    local_i = _rotations(src, clip, times)
+    tgt, cf = plan.bone_maps[model_name]
+    target_g, w_i = _mapped_globals(local_i, tgt, cf, sk_r)
+    out = []
+    B = sk_r.bind_matrices
+    for m, joints in by_model.items():
+        if m not in candidates:
+            candidates[m] = _Candidates(plan, m, fps)
+        cand = candidates[m]
+        path, _ = choose_keyframes(target_g, _loops(local_i), cand.mapped, cand.loop, w_i * cand.weight)
+        for k, jm in joints:
+            rw = cand.all_local[path, jm]
+            p = sk_r.parents[k]
+            rk = matrix_to_quat(_rot_part(B[k]))
+            rp = matrix_to_quat(_rot_part(B[p])) if p >= 0 else np.array([0.0, 0, 0, 1])
+            r = quat_mul(np.broadcast_to(rp * [-1, -1, -1, 1], rw.shape), quat_mul(rw, np.broadcast_to(rk, rw.shape)))
+            out.append(Track(k, "rotation", times.copy(), _smooth(quat_normalize(r))))
+    return out
 
 
 def complete_animations(plan: Plan, fps: int = FPS) -> list[Clip]:
     """Output clips for the recipe's ``animations`` selection (``"all"``, ``"none"`` or a list)."""
     sel = plan.recipe.animations
     out = []
+    candidates: dict = {}
     for name in plan.order:
         for clip in plan.models[name].clips:
             if sel == "none":
                 continue
             if sel != "all" and (name, clip.name) not in sel:
                 continue
-            out.append(transfer_clip(plan, name, clip, fps))
+            out.append(transfer_clip(plan, name, clip, fps, candidates))
     return out
+
+
+# -- completion ----------------------------------------------------------------------------------
+def _rotations(model, clip, times):
+    """World-aligned local rotations (F, J, 4) of a model's joints over ``times``."""
+    sk = model.skeleton
+    _, R, _ = local_poses(sk, clip, times)
+    out = np.empty_like(R)
+    for j in range(sk.n_joints):
+        out[:, j] = _world_aligned_rotation(model, j, R[:, j])
+    return out
+
+
+def _mapped_globals(local: np.ndarray, target: np.ndarray, conf: np.ndarray, sk_r) -> tuple[np.ndarray, np.ndarray]:
+    """Inject a model's local rotations (F, J, 4) into S_R through its bone map and chain them.
+
+    Each output joint takes the rotation of the most confident input joint mapped onto it
+    (identity where none is); returns global rotations (F, K, 4) and per-joint weights
+    (K,), the sum of the confidences mapped there (paper section 8.1).
+    """
+    F, K = local.shape[0], sk_r.n_joints
+    best = -np.ones(K, dtype=np.int64)
+    best_c = np.zeros(K)
+    weight = np.zeros(K)
+    for j, (k, c) in enumerate(zip(target, conf)):
+        weight[k] += c
+        if c > best_c[k]:
+            best[k], best_c[k] = j, c
+    L = np.tile([0.0, 0, 0, 1], (F, K, 1))
+    have = best >= 0
+    L[:, have] = local[:, best[have]]
+    G = np.empty_like(L)
+    for k in range(K):
+        p = sk_r.parents[k]
+        G[:, k] = L[:, k] if p < 0 else quat_mul(G[:, p], L[:, k])
+    return G, weight
+
+
+def _window_index(n: int, loop: bool) -> np.ndarray:
+    """(n, 5) frame indices at offsets -2..2 (wrapped for loops, clamped otherwise)."""
+    off = np.arange(-2, 3)
+    idx = np.arange(n)[:, None] + off[None]
+    return idx % n if loop else np.clip(idx, 0, n - 1)
+
+
+def _loops(local: np.ndarray) -> bool:
+    return len(local) > 2 and float(np.abs(np.abs(np.sum(local[0] * local[-1], axis=-1)) - 1).max()) < 1e-4
+
+
+def choose_keyframes(target_g: np.ndarray, target_loop: bool, cand_g: list[np.ndarray], cand_loop: list[bool],
+                     weight: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Pick one candidate frame per target frame.
+
+    Parameters
+    ----------
+    target_g : (T, K, 4) global rotations of the clip being completed, mapped onto S_R
+    cand_g : list of (C_i, K, 4), the candidate clips' frames mapped onto S_R
+    weight : (K,) joint weights
+
+    Returns
+    -------
+    (T,) index into the concatenated candidate frames, and the (T,) windowed scores.
+    """
+    C = np.concatenate(cand_g)
+    w = weight / max(weight.sum(), 1e-12)
+    S = np.abs(np.einsum("tkd,ckd->tck", target_g, C)) @ w               # (T, C) similarity
+    T = len(target_g)
+    tw = _window_index(T, target_loop)
+    starts = np.cumsum([0] + [len(c) for c in cand_g])
+    cw = np.concatenate([_window_index(len(c), lp) + s for c, lp, s in zip(cand_g, cand_loop, starts[:-1])])
+    scores = np.zeros_like(S)
+    for k, wgt in zip(range(5), (WINDOW[1], WINDOW[0], 1.0, WINDOW[0], WINDOW[1])):
+        scores += wgt * S[tw[:, k]][:, cw[:, k]]
+    scores /= 1.0 + 2 * sum(WINDOW)
+    # Viterbi: following the candidate's own next frame is free, any other move costs JUMP_COST.
+    nxt = cw[:, 3]
+    prev_of = -np.ones(len(C), dtype=np.int64)
+    prev_of[nxt] = np.arange(len(C))
+    value = scores[0].copy()
+    back = np.zeros((T, len(C)), dtype=np.int64)
+    for t in range(1, T):
+        best = int(np.argmax(value))
+        jump = value[best] - JUMP_COST
+        stay = np.where(prev_of >= 0, value[np.maximum(prev_of, 0)], -np.inf)
+        take_stay = stay >= jump
+        back[t] = np.where(take_stay, prev_of, best)
+        value = np.where(take_stay, stay, jump) + scores[t]
+    path = np.empty(T, dtype=np.int64)
+    path[-1] = int(np.argmax(value))
+    for t in range(T - 1, 0, -1):
+        path[t - 1] = back[t, path[t]]
+    return path, scores[np.arange(T), path]
+
+
+def _smooth(q: np.ndarray, passes: int = 2) -> np.ndarray:
+    """Light temporal smoothing of (T, 4) quaternions, [1/4, 1/2, 1/4], ends kept."""
+    q = q.copy()
+    for f in range(1, len(q)):
+        if np.dot(q[f], q[f - 1]) < 0:
+            q[f] = -q[f]
+    for _ in range(passes):
+        if len(q) < 3:
+            break
+        q[1:-1] = quat_normalize(0.25 * q[:-2] + 0.5 * q[1:-1] + 0.25 * q[2:])
+    return q

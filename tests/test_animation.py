@@ -71,3 +71,24 @@ def test_own_bones_keep_the_source_local_rotations(centaur):
             assert np.allclose(dots, 1.0, atol=1e-6), (out_clip.name, r.model.skeleton.names[k])
             checked += 1
         assert checked > 5
+
+
+def test_choose_keyframes_finds_the_matching_frames():
+    from skinmixer.animation import choose_keyframes
+    from skinmixer.transforms import euler_to_quat
+    angles = np.stack([np.linspace(0, 90, 20), np.zeros(20), np.zeros(20)], 1)
+    g = euler_to_quat(angles)[:, None, :]                      # (20 frames, 1 joint, 4)
+    other = euler_to_quat(np.stack([np.zeros(7), np.linspace(0, 40, 7), np.zeros(7)], 1))[:, None, :]
+    path, score = choose_keyframes(g[5:15], False, [other, g], [False, False], np.ones(1))
+    assert list(path) == list(range(7 + 5, 7 + 15))             # the same motion, frame for frame
+    assert np.allclose(score, 1.0, atol=1e-3)      # the window clamps at the clip ends
+
+
+def test_other_models_bones_are_completed(centaur):
+    r, plan = centaur
+    clip = r.model.clip("human.wave")
+    horse = {k for k, o in enumerate(plan.origins) if all(x.model == "horse" for x in o)}
+    moving = [t for t in clip.tracks if t.joint in horse and t.path == "rotation" and np.ptp(t.values, axis=0).max() > 1e-3]
+    assert len(moving) >= 3                                    # the horse moves in a human clip
+    for a in r.report["animations"]:
+        assert a["far_field_error"] < 1e-5
