@@ -114,6 +114,50 @@ def _cmd_mix(args) -> int:
     return 0
 
 
+def _cmd_render(args) -> int:
+    from pathlib import Path
+
+    from .errors import SkinmixerError
+    from .gltf import read
+
+    try:
+        from PIL import Image
+
+        from viewer import render_frames
+    except ImportError as e:
+        raise SkinmixerError(f"render needs the viewer extra (pip install 'skinmixer[viewer]'): {e}") from None
+    model = read(args.model)
+    clip = None
+    if args.clip:
+        names = [c.name for c in model.clips]
+        if args.clip not in names:
+            raise SkinmixerError(f"{args.model}: no clip {args.clip!r} (clips: {', '.join(names) or 'none'})")
+        clip = model.clip(args.clip)
+    try:
+        w, h = (int(x) for x in args.size.lower().split("x"))
+        if not (16 <= w <= 8192 and 16 <= h <= 8192):
+            raise ValueError
+    except ValueError:
+        raise SkinmixerError(f"--size {args.size!r} must be WxH between 16 and 8192") from None
+    kw = dict(skinning=args.skinning, yaw=args.yaw, pitch=args.pitch, skeleton=args.skeleton)
+    if args.mode == "junction":
+        kw["mode"] = "junction"
+    if args.time is not None and clip is not None:
+        from viewer import Renderer
+        r = Renderer(model, (w, h))
+        if args.mode != "shaded":
+            r.set_mode(args.mode)
+        img = r.render(clip, args.time, **{k: v for k, v in kw.items() if k != "mode"})
+    else:
+        img = render_frames(model, clip, args.frames if clip is not None else 1, (w, h), **kw)
+    out = Path(args.output)
+    tmp = out.with_name(f".{out.name}.tmp.png")
+    Image.fromarray(img).save(tmp)
+    tmp.replace(out)
+    logging.getLogger("skinmixer").info("wrote %s (%dx%d)", out, img.shape[1], img.shape[0])
+    return 0
+
+
 def _cmd_samples(args) -> int:
     from .samples import generate
 
@@ -147,6 +191,19 @@ def build_parser() -> argparse.ArgumentParser:
     mixp.add_argument("-o", "--output", required=True, metavar="OUT.glb", help="output glb (written atomically)")
     mixp.add_argument("--report", metavar="REPORT.json", help="also write the quality report")
     mixp.set_defaults(run=_cmd_mix)
+    rend = sub.add_parser("render", parents=[common], help="render a model headless to PNG (GPU LBS / DQS)")
+    rend.add_argument("model", metavar="MODEL.glb")
+    rend.add_argument("-o", "--output", required=True, metavar="OUT.png")
+    rend.add_argument("--clip", help="clip name (default: the rest pose)")
+    rend.add_argument("--time", type=float, help="one frame at this time of the clip")
+    rend.add_argument("--frames", type=int, default=1, help="N evenly spaced frames side by side (contact sheet)")
+    rend.add_argument("--skinning", choices=["lbs", "dqs"], default="lbs")
+    rend.add_argument("--size", default="512x512", metavar="WxH", help="size of each frame (default 512x512)")
+    rend.add_argument("--yaw", type=float, default=35.0, help="camera turn about the up axis, degrees")
+    rend.add_argument("--pitch", type=float, default=12.0, help="camera elevation, degrees")
+    rend.add_argument("--mode", choices=["shaded", "junction"], default="shaded", help="junction: mixed faces in red")
+    rend.add_argument("--skeleton", action="store_true", help="draw the skeleton over the mesh")
+    rend.set_defaults(run=_cmd_render)
     samples = sub.add_parser("samples", parents=[common], help="write the generated sample characters and demo recipes")
     samples.add_argument("--out", default="sample_assets", metavar="DIR", help="output folder (default sample_assets)")
     samples.add_argument("--sheet", metavar="PNG", help="also render a contact sheet (needs the viewer extra)")

@@ -144,7 +144,8 @@ def merge_materials(plan: Plan, s: Surface) -> tuple[Materials, np.ndarray, int]
         ext |= set(mats.extensions)
     base = np.mean(colours, axis=0).tolist() if colours else [0.8, 0.8, 0.8, 1.0]
     out.materials.append({"name": "junction", "pbrMetallicRoughness": {
-        "baseColorFactor": [float(x) for x in base], "metallicFactor": 0.0, "roughnessFactor": 0.8}})
+        "baseColorFactor": [float(x) for x in base], "metallicFactor": 0.0, "roughnessFactor": 0.8},
+        "extras": {"skinmixer": "junction"}})      # viewers highlight the junction by this tag
     out.extensions = sorted(ext)
     return out, np.array(offsets, dtype=np.int64), len(out.materials) - 1
 

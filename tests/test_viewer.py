@@ -1,0 +1,163 @@
+"""Viewer: GPU LBS / DQS against the CPU, DQS volume, golden images, `skinmixer render`.
+
+Regenerate the goldens (after a deliberate visual change) with:
+    .venv/bin/python tests/test_viewer.py --regenerate
+"""
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+GOLDENS = ROOT / "tests" / "goldens"
+SAMPLES = ROOT / "sample_assets"
+SIZE = (192, 192)
+
+
+def _ctx():
+    pytest.importorskip("moderngl")
+    from viewer.context import headless
+    try:
+        return headless()
+    except RuntimeError as e:
+        pytest.skip(str(e))
+
+
+@pytest.fixture(scope="module")
+def ctx():
+    return _ctx()
+
+
+def _read(name):
+    from skinmixer.gltf import read
+    return read(SAMPLES / f"{name}.glb")
+
+
+@pytest.mark.parametrize("skinning", ["lbs", "dqs"])
+def test_gpu_matches_cpu(ctx, skinning):
+    from skinmixer.skinning import pose
+    from viewer import Renderer
+    for name, clip, t in (("humanoid", "walk", 0.3), ("bird", "flap", 0.5)):
+        m = _read(name)
+        r = Renderer(m, (64, 64), ctx=ctx)
+        gpu = r.skinned_positions(clip, t, skinning)
+        cpu = pose(m, clip, t, skinning)[m.mesh.triangles.reshape(-1)]
+        diag = np.linalg.norm(np.ptp(cpu, axis=0))
+        assert np.abs(gpu - cpu).max() / diag < 1e-5
+
+
+def _bent_cylinder():
+    """A 2-bone cylinder along +X, bent 90 degrees at its middle (x = 1)."""
+    from skinmixer.model import Clip, Materials, Mesh, Model, Skeleton, Skin, Track
+    n, rings = 16, 21
+    x = np.linspace(0, 2, rings)
+    t = 2 * np.pi * np.arange(n) / n
+    P = np.array([[xx, 0.2 * np.cos(a), 0.2 * np.sin(a)] for xx in x for a in t])
+    F = []
+    for i in range(rings - 1):
+        for k in range(n):
+            a, b, c, d = i * n + k, i * n + (k + 1) % n, (i + 1) * n + (k + 1) % n, (i + 1) * n + k
+            F += [[a, b, c], [a, c, d]]
+    w1 = np.clip((P[:, 0] - 0.8) / 0.4, 0, 1)
+    skin = Skin(np.tile([0, 1], (len(P), 1)), np.stack([1 - w1, w1], 1))
+    bind = np.tile(np.eye(4), (2, 1, 1))
+    bind[1, 0, 3] = 1.0
+    sk = Skeleton(["a", "b"], np.array([-1, 0]), np.array([[0, 0, 0], [1.0, 0, 0]]), np.tile([0, 0, 0, 1.0], (2, 1)),
+                  np.ones((2, 3)), bind)
+    q = [0, 0, np.sin(np.pi / 4), np.cos(np.pi / 4)]
+    clip = Clip("bend", [Track(1, "rotation", np.array([0.0]), np.array([q]))])
+    return Model("cyl", Mesh(P, np.array(F), np.zeros(len(F), dtype=np.int64)), sk, skin, [clip], Materials())
+
+
+def test_dqs_elbow_keeps_volume(ctx):
+    from viewer import Renderer
+    m = _bent_cylinder()
+    r = Renderer(m, (64, 64), ctx=ctx)
+    elbow = np.abs(m.mesh.positions[m.mesh.triangles.reshape(-1), 0] - 1.0) < 1e-9
+    radii = {}
+    for kind in ("lbs", "dqs"):
+        p = r.skinned_positions("bend", 0.0, kind)[elbow]
+        radii[kind] = np.linalg.norm(p - p.mean(axis=0), axis=1).mean()
+    assert radii["dqs"] > 0.198 and radii["lbs"] < 0.18, radii     # rest radius 0.2: LBS loses 14 %
+
+
+GOLDEN_CASES = {
+    "humanoid_rest_lbs": ("humanoid", None, 0.0, "lbs", "shaded"),
+    "humanoid_walk_lbs": ("humanoid", "walk", 0.25, "lbs", "shaded"),
+    "humanoid_wave_dqs": ("humanoid", "wave", 1.2, "dqs", "shaded"),
+    "quadruped_gallop_dqs": ("quadruped", "gallop", 0.2, "dqs", "shaded"),
+    "centaur_rest_junction": ("centaur", None, 0.0, "lbs", "junction"),
+    "centaur_walk_lbs": ("centaur", "horse.walk", 0.4, "lbs", "shaded"),
+    "fox_rest_lbs": ("fox", None, 0.0, "lbs", "shaded"),
+    "fox_walk_dqs": ("fox", "Walk", 0.3, "dqs", "shaded"),
+    "fox_run_lbs": ("fox", "Run", 0.5, "lbs", "shaded"),
+}
+
+
+def _model(name):
+    if name == "centaur":
+        from skinmixer import mix
+        return mix(SAMPLES / "centaur.mix.json").model
+    if name == "fox":                       # a real third-party asset (skipped where absent)
+        from conftest import asset
+        from skinmixer.gltf import read
+        return read(asset("fox"))
+    return _read(name)
+
+
+def _render(ctx, case, defines=None, cache={}):
+    from viewer import Renderer
+    name, clip, t, kind, mode = GOLDEN_CASES[case]
+    if name not in cache:
+        cache[name] = _model(name)
+    r = Renderer(cache[name], SIZE, ctx=ctx, defines=defines)
+    r.set_mode(mode)
+    return r.render(clip, t, kind)
+
+
+def _differs(a, b):
+    """Fraction of pixels off by more than 8 levels in any channel."""
+    return float((np.abs(a.astype(int) - b.astype(int)).max(axis=2) > 8).mean())
+
+
+@pytest.mark.parametrize("case", sorted(GOLDEN_CASES))
+def test_golden_images(ctx, case, tmp_path):
+    from PIL import Image
+    img = _render(ctx, case)
+    golden = np.asarray(Image.open(GOLDENS / f"{case}.png").convert("RGB"))
+    frac = _differs(img, golden)
+    if frac > 0.001:
+        diff = (np.abs(img.astype(int) - golden.astype(int)).max(axis=2) > 8).astype(np.uint8) * 255
+        Image.fromarray(np.hstack([img, golden, np.repeat(diff[..., None], 3, 2)])).save(tmp_path / f"{case}_diff.png")
+    assert frac <= 0.001, f"{case}: {frac:.4%} of pixels differ; see {tmp_path / (case + '_diff.png')}"
+
+
+def test_goldens_catch_a_one_bone_error(ctx):
+    """Shifting every joint index by one in the shader must fail the golden comparison."""
+    from PIL import Image
+    golden = np.asarray(Image.open(GOLDENS / "humanoid_walk_lbs.png").convert("RGB"))
+    broken = _render(ctx, "humanoid_walk_lbs", defines={"JOINT_OFFSET": 1})
+    assert _differs(broken, golden) > 0.01
+
+
+def test_render_command(tmp_path):
+    _ctx()
+    from PIL import Image
+
+    from skinmixer.cli import main
+    out = tmp_path / "r.png"
+    assert main(["--quiet", "render", str(SAMPLES / "dolphin.glb"), "-o", str(out), "--clip", "swim", "--frames", "3",
+                 "--size", "96x80", "--skinning", "dqs"]) == 0
+    assert Image.open(out).size == (288, 80)
+    assert main(["render", str(SAMPLES / "dolphin.glb"), "-o", str(out), "--size", "9x9"]) == 2
+
+
+if __name__ == "__main__" and "--regenerate" in sys.argv:
+    from PIL import Image
+    GOLDENS.mkdir(exist_ok=True)
+    c = _ctx()
+    for case in GOLDEN_CASES:
+        Image.fromarray(_render(c, case)).save(GOLDENS / f"{case}.png")
+        print("wrote", GOLDENS / f"{case}.png")
