@@ -114,6 +114,26 @@ def _cmd_mix(args) -> int:
     return 0
 
 
+def _cmd_build(args) -> int:
+    from .build import build
+
+    log = logging.getLogger("skinmixer")
+
+    def progress(r):
+        if r["ok"]:
+            log.info("built %s -> %s (%.1f s)", r["recipe"], r["output"], r["seconds"])
+        else:
+            log.error("failed %s: %s", r["recipe"], r["error"])
+    summary = build(args.inputs, args.out_dir, args.jobs, args.force, progress)
+    for r in summary["skipped"]:
+        log.info("unchanged %s", r["recipe"])
+    log.info("%d built, %d unchanged, %d failed", len(summary["built"]), len(summary["skipped"]), len(summary["failed"]))
+    print(json.dumps(summary, indent=2))
+    if summary["failed"]:
+        return 1 if any(f.get("kind") == "internal" for f in summary["failed"]) else 2
+    return 0
+
+
 def _cmd_render(args) -> int:
     from pathlib import Path
 
@@ -191,6 +211,12 @@ def build_parser() -> argparse.ArgumentParser:
     mixp.add_argument("-o", "--output", required=True, metavar="OUT.glb", help="output glb (written atomically)")
     mixp.add_argument("--report", metavar="REPORT.json", help="also write the quality report")
     mixp.set_defaults(run=_cmd_mix)
+    bld = sub.add_parser("build", parents=[common], help="build many recipes, skipping unchanged ones (import hook)")
+    bld.add_argument("inputs", nargs="+", metavar="RECIPE_OR_DIR")
+    bld.add_argument("--out-dir", required=True, metavar="DIR")
+    bld.add_argument("--jobs", type=int, default=1, help="recipes built in parallel (processes)")
+    bld.add_argument("--force", action="store_true", help="rebuild even if nothing changed")
+    bld.set_defaults(run=_cmd_build)
     rend = sub.add_parser("render", parents=[common], help="render a model headless to PNG (GPU LBS / DQS)")
     rend.add_argument("model", metavar="MODEL.glb")
     rend.add_argument("-o", "--output", required=True, metavar="OUT.png")

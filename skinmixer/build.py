@@ -1,0 +1,115 @@
+"""``skinmixer build``: the engine import hook - build many recipes, skipping unchanged ones.
+
+A recipe is rebuilt only when the content hash of its recipe file, its input files and the
+skinmixer version differs from the one recorded in ``DIR/.skinmixer-build.json`` (or its
+outputs are missing). Failures are reported per recipe; the others still build.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+from . import __version__
+from .errors import SkinmixerError
+from .recipe import load_recipe
+
+MANIFEST = ".skinmixer-build.json"
+
+
+def find_recipes(items: list[str]) -> list[Path]:
+    """Recipe files named, and ``*.mix.json`` files found (recursively) in named folders, sorted."""
+    out = []
+    for item in items:
+        p = Path(item)
+        if p.is_dir():
+            out += sorted(p.rglob("*.mix.json"))
+        elif p.exists():
+            out.append(p)
+        else:
+            raise SkinmixerError(f"{item}: no such recipe file or folder")
+    return sorted(dict.fromkeys(q.resolve() for q in out))
+
+
+def recipe_key(path: Path) -> str:
+    """Content hash of a recipe, its inputs and the tool version."""
+    h = hashlib.sha256(__version__.encode())
+    h.update(path.read_bytes())
+    for spec in load_recipe(path).models.values():
+        h.update(Path(spec.path).read_bytes())
+    return h.hexdigest()
+
+
+def _build_one(args) -> dict:
+    path, out_dir = Path(args[0]), Path(args[1])
+    from .gltf import write
+    from .pipeline import mix
+    try:
+        rec = load_recipe(path)
+        result = mix(rec)
+        glb = out_dir / f"{rec.name}.glb"
+        write(result.model, glb)
+        rep = out_dir / f"{rec.name}.report.json"
+        tmp = rep.with_name(f".{rep.name}.tmp")
+        tmp.write_text(json.dumps(result.report, indent=2))
+        os.replace(tmp, rep)
+        return {"recipe": str(path), "ok": True, "output": str(glb), "report": str(rep),
+                "seconds": result.report["timings_s"]["total"]}
+    except SkinmixerError as e:
+        return {"recipe": str(path), "ok": False, "error": str(e), "kind": "input"}
+    except Exception as e:    # an internal failure must not stop the other recipes
+        return {"recipe": str(path), "ok": False, "error": f"{e.__class__.__name__}: {e}", "kind": "internal"}
+
+
+def build(items: list[str], out_dir, jobs: int = 1, force: bool = False, progress=None) -> dict:
+    """Build recipes into ``out_dir``.
+
+    Returns
+    -------
+    {"built": [...], "skipped": [...], "failed": [...]} with one entry per recipe.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    manifest_path = out / MANIFEST
+    try:
+        manifest = json.loads(manifest_path.read_text()) if manifest_path.exists() else {}
+    except ValueError:
+        manifest = {}
+    summary = {"built": [], "skipped": [], "failed": []}
+    todo, keys = [], {}
+    for path in find_recipes(items):
+        try:
+            key = recipe_key(path)
+            name = load_recipe(path).name
+        except (SkinmixerError, OSError) as e:
+            summary["failed"].append({"recipe": str(path), "ok": False, "error": str(e), "kind": "input"})
+            continue
+        entry = manifest.get(str(path), {})
+        if not force and entry.get("key") == key and (out / f"{name}.glb").exists():
+            summary["skipped"].append({"recipe": str(path), "output": str(out / f"{name}.glb")})
+            continue
+        keys[str(path)] = key
+        todo.append((str(path), str(out)))
+    if jobs > 1 and len(todo) > 1:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            results = list(pool.map(_build_one, todo))
+    else:
+        results = []
+        for t in todo:
+            results.append(_build_one(t))
+            if progress:
+                progress(results[-1])
+    for r in results:
+        if r["ok"]:
+            summary["built"].append(r)
+            manifest[r["recipe"]] = {"key": keys[r["recipe"]], "output": r["output"]}
+        else:
+            summary["failed"].append(r)
+            manifest.pop(r["recipe"], None)
+    tmp = manifest_path.with_name(f".{MANIFEST}.tmp")
+    tmp.write_text(json.dumps(manifest, indent=2, sort_keys=True))
+    os.replace(tmp, manifest_path)
+    return summary
