@@ -48,3 +48,18 @@ def test_blender_imports_our_output(tmp_path, name, clip, time):
     d2 = cKDTree(theirs).query(ours)[0].max() / diag
     print(f"blender vs CPU LBS, {name}: {max(d1, d2):.2e} of the bbox diagonal")
     assert max(d1, d2) < 1e-4, (d1, d2)
+
+
+def test_blender_imports_a_mix(tmp_path):
+    from conftest import ROOT
+    from skinmixer import mix, save
+    r = mix(ROOT / "sample_assets" / "centaur.mix.json")
+    glb = tmp_path / "centaur.glb"
+    save(r.model, glb)
+    info = _blender(glb, tmp_path / "info.json", "horse.walk", 0.3)
+    assert set(info["bones"]) == set(r.model.skeleton.names)
+    assert all(any(a.startswith(c.name) for a in info["actions"]) for c in r.model.clips)
+    ours = pose(r.model, "horse.walk", 0.3)
+    theirs = np.array(info["posed"])
+    diag = np.linalg.norm(np.ptp(ours, axis=0))
+    assert cKDTree(ours).query(theirs)[0].max() / diag < 1e-4

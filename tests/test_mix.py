@@ -36,3 +36,20 @@ def test_mix_inline_and_refusals(tmp_path, capsys):
     assert "refusing to overwrite" in capsys.readouterr().err
     assert main(["mix", h, q, "--attach", "humanoid:pelvsi=quadruped:tail_01", "-o", str(out)]) == 2
     assert "did you mean 'pelvis'" in capsys.readouterr().err
+
+
+def test_interrupted_mix_leaves_nothing(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+    out = tmp_path / "c.glb"
+    p = subprocess.Popen([sys.executable, "-m", "skinmixer", "mix", str(SAMPLES / "centaur.mix.json"), "-o", str(out)],
+                         stderr=subprocess.PIPE, text=True)
+    time.sleep(1.0)                                  # inside the surface stage
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode in (130, 0)
+    if p.returncode == 130:
+        assert not out.exists() and "interrupted" in err and "Traceback" not in err
+    assert not [f for f in tmp_path.iterdir() if f.name.startswith(".")]
