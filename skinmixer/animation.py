@@ -87,6 +87,8 @@ def transfer_clip(plan: Plan, model_name: str, clip: Clip, fps: int = FPS, candi
     M = G @ invert_affine(src.skeleton.bind_matrices)                  # (F, J_src, 4, 4)
     driver = -np.ones(sk_r.n_joints, dtype=np.int64)                    # source joint driving each output joint
     for k, origins in enumerate(plan.origins):
+        if plan.drivers[k] != model_name:
+            continue
         for o in origins:
             if o.model == model_name:
                 driver[k] = src.skeleton.index(o.joint)
@@ -136,7 +138,7 @@ def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps) ->
     for k, origins in enumerate(plan.origins):
         if driver[k] >= 0:
             continue
-        o = origins[0]
+        o = next(x for x in origins if x.model == plan.drivers[k])
         by_model.setdefault(o.model, []).append((k, plan.models[o.model].skeleton.index(o.joint)))
     if not by_model:
         return []

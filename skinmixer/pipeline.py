@@ -118,9 +118,7 @@ def _animation_report(plan, surf, model: Model) -> list[dict]:
         sclip = src.clip(clip_name)
         times = clip.tracks[0].times if clip.tracks else np.array([0.0])
         mi = surf.models.index(src_name)
-        driven = np.zeros(plan.skeleton.n_joints, dtype=bool)
-        for k, origins in enumerate(plan.origins):
-            driven[k] = any(o.model == src_name for o in origins)
+        driven = np.array([d == src_name for d in plan.drivers])
         # Far field: preserved vertices of the clip's model weighted only to its own joints.
         verts = np.nonzero(surf.vertex_model == mi)[0]
         ok = driven[model.skin.joints[verts]] | (model.skin.weights[verts] == 0)

@@ -60,6 +60,8 @@ class Plan:
     geometry : {model: (J_m,) bool} joints whose weighted geometry survives
     bone_maps : {model: ((J_m,) int output joint, (J_m,) float confidence)}
     base : the receiving model; order : models in positioning order (base first)
+    drivers : per output joint, the model whose clips drive it (for a fused joint: the
+        donor of a replace, the receiver of an attach)
     """
 
     recipe: Recipe
@@ -71,6 +73,7 @@ class Plan:
     bone_maps: dict[str, tuple[np.ndarray, np.ndarray]]
     base: str
     order: list[str] = field(default_factory=list)
+    drivers: list[str] = field(default_factory=list)
 
     def output_index(self, model: str, joint: str) -> int:
         """Output joint that input ``model:joint`` maps to (copied, fused or propagated)."""
@@ -248,12 +251,19 @@ def _output_skeleton(rec: Recipe, models: dict[str, Model], kept: dict, order: l
     local_m = np.stack([bind[k] if par[k] < 0 else invert_affine(bind[par[k]]) @ bind[k] for k in range(J)])
     t, r, sc, _ = decompose_matrix(local_m)
     sk_r = Skeleton(names, par, t, r, sc, bind)
+    # Whose clips drive a fused joint (reference section 5): the donor for a replace (the
+    # new part's base turns as in its own clips), the receiver for an attach.
+    drivers = [o[0].model for o in origins]
+    for a in rec.actions:
+        if a.op in GRAFTS:
+            k = out_of[a.target.model][models[a.target.model].skeleton.index(a.target.joint)]
+            drivers[k] = a.source.model if a.op == "replace" else a.target.model
     for m in models:
         missing = np.nonzero(kept[m] & (out_of[m] < 0))[0]
         if missing.size:
             raise rec.error("actions", f"{m}:{models[m].skeleton.names[missing[0]]} is kept but not connected "
                                        "to the output skeleton")
-    return sk_r, origins, out_of
+    return sk_r, origins, out_of, drivers
 
 
 def _tree_features(sk: Skeleton):
@@ -375,9 +385,9 @@ def make_plan(rec: Recipe, models: dict[str, Model] | None = None, options: Bone
     order = _positioning_order(rec)
     prepared = position_donors(rec, prepare_models(rec, raw), order)
     kept, geom = survival(rec, prepared)
-    sk_r, origins, out_of = _output_skeleton(rec, prepared, kept, order)
+    sk_r, origins, out_of, drivers = _output_skeleton(rec, prepared, kept, order)
     maps = {m: bone_map(prepared[m].skeleton, sk_r, out_of[m], options) for m in rec.models}
-    return Plan(rec, prepared, sk_r, origins, kept, geom, maps, order[0], order)
+    return Plan(rec, prepared, sk_r, origins, kept, geom, maps, order[0], order, drivers)
 
 
 def plan_json(plan: Plan) -> dict:

@@ -23,6 +23,7 @@ from scipy.spatial import cKDTree
 from .model import Materials, Skin
 from .plan import Plan
 from .surface import Surface
+from .textures import BaseColor
 
 MAX_INFLUENCES = 4
 
@@ -112,7 +113,6 @@ def merge_materials(plan: Plan, s: Surface) -> tuple[Materials, np.ndarray, int]
     out = Materials()
     offsets = []
     ext = set()
-    colours = []
     for name in s.models:
         mats = plan.models[name].materials
         t0, s0, i0 = len(out.textures), len(out.samplers), len(out.images)
@@ -131,7 +131,6 @@ def merge_materials(plan: Plan, s: Surface) -> tuple[Materials, np.ndarray, int]
                 elif isinstance(o, list):
                     stack.extend(o)
             out.materials.append(m)
-            colours.append(m.get("pbrMetallicRoughness", {}).get("baseColorFactor", [1, 1, 1, 1]))
         for t in mats.textures:
             t = copy.deepcopy(t)
             if "sampler" in t:
@@ -142,9 +141,9 @@ def merge_materials(plan: Plan, s: Surface) -> tuple[Materials, np.ndarray, int]
         out.samplers += copy.deepcopy(mats.samplers)
         out.images += list(mats.images)
         ext |= set(mats.extensions)
-    base = np.mean(colours, axis=0).tolist() if colours else [0.8, 0.8, 0.8, 1.0]
+    # White: the junction's colour is in its baked vertex colours (COLOR_0).
     out.materials.append({"name": "junction", "pbrMetallicRoughness": {
-        "baseColorFactor": [float(x) for x in base], "metallicFactor": 0.0, "roughnessFactor": 0.8},
+        "baseColorFactor": [1.0, 1.0, 1.0, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.8},
         "extras": {"skinmixer": "junction"}})      # viewers highlight the junction by this tag
     out.extensions = sorted(ext)
     return out, np.array(offsets, dtype=np.int64), len(out.materials) - 1
@@ -195,8 +194,21 @@ def transfer(plan: Plan, s: Surface) -> Transferred:
             uvs[k][sel] = uv[s.vertex_source[sel]]
         for k, c in enumerate(src.colors):
             colors[k][sel] = c[s.vertex_source[sel]]
-    if len(junction) and n_col:
-        for k in range(n_col):
+    if len(junction):
+        # Paper section 7.2: the junction gets the inputs' base colour (texture x factor x
+        # vertex colour) at the corresponding source points, as linear vertex colours of a
+        # white junction material, so the seam colour is continuous.
+        if not colors:
+            colors = [np.ones((nV, 4))]
+        baked = np.zeros((len(junction), 4))
+        for mi, n in enumerate(s.models):
+            a = alpha[mi, junction]
+            use = a > 0
+            if use.any():
+                faces = s.junction.face[mi, junction[use]]
+                baked[use] += a[use, None] * BaseColor(plan.models[n]).at(faces, s.junction.bary[mi, junction[use]])
+        colors[0][junction] = np.clip(baked, 0, 1)
+        for k in range(1, len(colors)):
             vals = {n: (plan.models[n].mesh.colors[k] if k < len(plan.models[n].mesh.colors)
                         else np.ones((plan.models[n].mesh.n_vertices, 4))) for n in s.models}
             colors[k][junction] = _interpolate(plan, s, vals, junction, alpha)

@@ -61,7 +61,7 @@ def test_own_bones_keep_the_source_local_rotations(centaur):
         for k, origins in enumerate(plan.origins):
             p = r.model.skeleton.parents[k]
             mine = [o for o in origins if o.model == src_name]
-            if not mine or p < 0 or not any(o.model == src_name for o in plan.origins[p]):
+            if plan.drivers[k] != src_name or p < 0 or plan.drivers[p] != src_name:
                 continue
             j = src.skeleton.index(mine[0].joint)
             jp = src.skeleton.parents[j]

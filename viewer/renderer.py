@@ -13,6 +13,7 @@ import numpy as np
 
 from skinmixer.model import Model
 from skinmixer.skinning import _dual_quaternions, global_transforms, local_poses, skinning_matrices
+from skinmixer.textures import BaseColor, linear_to_srgb
 from shaders import source
 
 from .context import headless
@@ -84,13 +85,16 @@ class Renderer:
         self.line_vao = self.ctx.vertex_array(self.lines, [(self.line_buf, "3f", "in_pos")])
 
     def set_mode(self, mode: str):
-        """``shaded``, ``junction`` (material colours replaced) or ``weights`` (use ``heat_joint``)."""
+        """``shaded`` (base colour: texture x factor x vertex colour, sampled per corner),
+        ``junction`` (the junction in red, everything else grey) or ``weights`` (use ``heat_joint``)."""
         mesh = self.model.mesh
-        corners = mesh.triangles.reshape(-1)
-        if mode == "shaded" and mesh.colors:
-            cols = mesh.colors[0][corners, :3] * np.repeat(_face_colors(self.model, mode), 3, axis=0)
+        if mode == "shaded":
+            F = mesh.n_faces
+            faces = np.repeat(np.arange(F), 3)
+            bary = np.tile(np.eye(3), (F, 1))
+            cols = linear_to_srgb(BaseColor(self.model).at(faces, bary)[:, :3])
         else:
-            cols = np.repeat(_face_colors(self.model, "junction" if mode == "junction" else "shaded"), 3, axis=0)
+            cols = np.repeat(_face_colors(self.model, "junction"), 3, axis=0)
         data = cols.astype("f4").tobytes()
         if "in_col" in self.bufs:
             self.bufs["in_col"].write(data)
