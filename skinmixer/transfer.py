@@ -65,10 +65,13 @@ def cap_weights(W: np.ndarray, k: int = MAX_INFLUENCES) -> Skin:
 
 def _blend_factors(s: Surface) -> np.ndarray:
     """(M, V) weights of each input at each junction vertex: presence at the closest point,
-    normalized; where no input is present, the nearest input wins."""
+    divided by the squared distance to that input (plus half a voxel), normalized. Next to a
+    seam the preserved side's own values win, so weights and colours continue across it;
+    where no input is present, the nearest input wins."""
     j = s.junction
     valid = j.face >= 0
-    p = np.where(valid, j.pres, 0.0)
+    h = s.stats.get("voxel", 1.0)
+    p = np.where(valid, j.pres / (np.abs(np.where(valid, j.dist, 0.0)) + 0.5 * h) ** 2, 0.0)
     tot = p.sum(axis=0)
     alpha = np.where(tot > 1e-9, p / np.where(tot > 1e-9, tot, 1.0), 0.0)
     none = (tot <= 1e-9) & valid.any(axis=0)

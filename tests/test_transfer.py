@@ -76,3 +76,25 @@ def test_materials_and_uvs_are_carried(result):
     assert (m.mesh.face_material[: result.report["mesh"]["preserved_faces"]] >= -1).all()
     assert len(m.mesh.uvs) >= 1 and all(u.shape == (m.mesh.n_vertices, 2) for u in m.mesh.uvs)
     assert m.mesh.normals is not None and np.allclose(np.linalg.norm(m.mesh.normals, axis=1), 1, atol=1e-6)
+
+
+def test_seam_colour_is_continuous(result):
+    """Junction vertices next to a preserved vertex have nearly its base colour (texture baked)."""
+    from skinmixer.textures import BaseColor
+    m = result.model
+    F = m.mesh.triangles
+    n_pres = result.report["mesh"]["preserved_faces"]
+    colour = np.zeros((m.mesh.n_vertices, 3))
+    seen = np.zeros(m.mesh.n_vertices, dtype=bool)
+    pres_faces = np.arange(n_pres)
+    c = BaseColor(m).at(np.repeat(pres_faces, 3), np.tile(np.eye(3), (n_pres, 1)))[:, :3]
+    colour[F[pres_faces].ravel()] = c
+    seen[F[pres_faces].ravel()] = True
+    jf = F[n_pres:]
+    e = jf[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
+    jcol = m.mesh.colors[0][:, :3]
+    pairs = e[seen[e[:, 0]] & ~seen[e[:, 1]]]
+    assert len(pairs)
+    diff = np.abs(colour[pairs[:, 0]] - jcol[pairs[:, 1]]).max(axis=1)
+    print(f"seam colour difference: median {np.median(diff):.3f}, p95 {np.percentile(diff, 95):.3f}")
+    assert np.median(diff) < 0.12, np.median(diff)
