@@ -100,7 +100,7 @@ def _cmd_mix(args) -> int:
     if not out.parent.exists():
         raise RecipeError("command line", "-o", f"folder {out.parent} does not exist")
     log = logging.getLogger("skinmixer")
-    result = mix(recipe, stage=lambda name, sec: log.info("%-10s %7.2f s", name, sec))
+    result = mix(recipe, stage=lambda name, sec: log.info("%-10s %7.2f s", name, sec), preview=args.preview)
     write(result.model, out)
     if args.report:
         rp = Path(args.report)
@@ -108,9 +108,10 @@ def _cmd_mix(args) -> int:
         tmp.write_text(json.dumps(result.report, indent=2))
         tmp.replace(rp)
     st = result.report["mesh"]
-    log.info("wrote %s: %d joints, %d vertices, %d faces (%d junction), %d clips, open seam edges %d",
+    log.info("wrote %s: %d joints, %d vertices, %d faces (%d junction), %d clips%s",
              out, result.model.skeleton.n_joints, st["vertices"], st["faces"], st["junction_faces"],
-             len(result.model.clips), st["open_seam_edges"])
+             len(result.model.clips), " (preview: seams open)" if args.preview else
+             f", open seam edges {st['open_seam_edges']}")
     return 0
 
 
@@ -210,6 +211,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_recipe_arguments(mixp)
     mixp.add_argument("-o", "--output", required=True, metavar="OUT.glb", help="output glb (written atomically)")
     mixp.add_argument("--report", metavar="REPORT.json", help="also write the quality report")
+    mixp.add_argument("--preview", action="store_true",
+                      help="fast preview: the inputs' faces with presence >= 1/2, no fusion (seams open)")
     mixp.set_defaults(run=_cmd_mix)
     bld = sub.add_parser("build", parents=[common], help="build many recipes, skipping unchanged ones (import hook)")
     bld.add_argument("inputs", nargs="+", metavar="RECIPE_OR_DIR")

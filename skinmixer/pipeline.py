@@ -17,6 +17,7 @@ from .plan import load_models, make_plan
 from .recipe import Recipe, load_recipe, parse_recipe
 from .skinning import global_transforms, local_poses, pose
 from .surface import fuse
+from .surface import preview as surface_preview
 from .transfer import transfer
 
 log = logging.getLogger("skinmixer")
@@ -46,13 +47,15 @@ def _check_animations(rec: Recipe, models: dict):
                 raise rec.error(f"animations[{k}]", f"{m} has no clip {c!r} (clips: {', '.join(names) or 'none'})")
 
 
-def mix(recipe, stage=None) -> Result:
+def mix(recipe, stage=None, preview: bool = False) -> Result:
     """Mix the models of a recipe into one rigged, skinned, animated character.
 
     Parameters
     ----------
     recipe : Recipe, a recipe dict, or the path of a ``*.mix.json``
     stage : optional callback ``stage(name, seconds)`` after each stage (progress display)
+    preview : skip the fusion: the inputs' faces with presence >= 1/2, skinned and animated
+        on S_R (the paper's quick preview, for iterating on a recipe)
 
     Returns
     -------
@@ -75,7 +78,7 @@ def mix(recipe, stage=None) -> Result:
     plan = make_plan(rec, raw)
     done("plan", t)
     t = time.perf_counter()
-    surf = fuse(plan)
+    surf = surface_preview(plan) if preview else fuse(plan)
     done("surface", t)
     t = time.perf_counter()
     tr = transfer(plan, surf)
@@ -86,7 +89,7 @@ def mix(recipe, stage=None) -> Result:
     mesh = Mesh(surf.positions, surf.triangles, tr.face_material, tr.normals, tr.uvs, tr.colors, [])
     model = Model(rec.name, mesh, plan.skeleton, tr.skin, clips, tr.materials)
     t = time.perf_counter()
-    anim_report = _animation_report(plan, surf, model)
+    anim_report = [] if preview else _animation_report(plan, surf, model)
     done("report", t)
     timings["total"] = round(time.perf_counter() - t_all, 4)
     report = {

@@ -76,6 +76,42 @@ def _union_matrix(plan: Plan, names: list[str]) -> np.ndarray:
     return U
 
 
+def preview(plan: Plan) -> Surface:
+    """The paper's quick preview: the posed inputs' faces with presence >= 1/2, no fusion.
+
+    Whole-decided components go as decided; every other face stays when the mean presence
+    of its corners is at least 1/2. Seams stay open - this is for iterating on a recipe.
+    """
+    from .field import Samples
+
+    names = list(plan.order)
+    pos, tris, fm, fs, vm, vs = [], [], [], [], [], []
+    off = 0
+    for mi, n in enumerate(names):
+        m = plan.models[n]
+        p = model_presence(m, plan.geometry[n])
+        keep = np.where(p.decided >= 0, p.decided == 1, p.face_presence().mean(axis=1) >= 0.5)
+        used = np.unique(m.mesh.triangles[keep])
+        remap = -np.ones(m.mesh.n_vertices, dtype=np.int64)
+        remap[used] = off + np.arange(len(used))
+        pos.append(m.mesh.positions[used])
+        tris.append(remap[m.mesh.triangles[keep]])
+        fm.append(np.full(int(keep.sum()), mi))
+        fs.append(np.nonzero(keep)[0])
+        vm.append(np.full(len(used), mi))
+        vs.append(used)
+        off += len(used)
+    V = np.vstack(pos)
+    M = len(names)
+    empty = Samples(np.zeros((M, len(V))), np.zeros((M, len(V))), -np.ones((M, len(V)), dtype=np.int64),
+                    np.zeros((M, len(V), 3)))
+    s = Surface(V, np.vstack(tris), names, np.concatenate(fm), np.concatenate(fs), np.concatenate(vm),
+                np.concatenate(vs), empty)
+    s.stats = {"preview": True, "vertices": len(V), "faces": len(s.triangles), "preserved_faces": len(s.triangles),
+               "junction_faces": 0, "open_seam_edges": None, "timings_s": {}}
+    return s
+
+
 def _linked_matrix(plan: Plan, names: list[str]) -> np.ndarray:
     idx = {n: i for i, n in enumerate(names)}
     L = np.zeros((len(names), len(names)), dtype=bool)

@@ -53,3 +53,15 @@ def test_interrupted_mix_leaves_nothing(tmp_path):
     if p.returncode == 130:
         assert not out.exists() and "interrupted" in err and "Traceback" not in err
     assert not [f for f in tmp_path.iterdir() if f.name.startswith(".")]
+
+
+def test_preview_is_fast_and_valid(tmp_path):
+    import time
+
+    from skinmixer import mix, save
+    t = time.perf_counter()
+    r = mix(SAMPLES / "centaur.mix.json", preview=True)
+    assert time.perf_counter() - t < 1.0
+    assert r.report["mesh"]["junction_faces"] == 0 and len(r.model.clips) == 6
+    save(r.model, tmp_path / "p.glb")
+    assert_valid(tmp_path / "p.glb")
