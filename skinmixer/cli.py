@@ -179,6 +179,22 @@ def _cmd_render(args) -> int:
     return 0
 
 
+def _cmd_view(args) -> int:
+    from .errors import SkinmixerError
+    from .gltf import read
+
+    try:
+        from viewer.app import run
+    except ImportError as e:
+        raise SkinmixerError(f"view needs the viewer extra (pip install 'skinmixer[viewer]'): {e}") from None
+    model = read(args.model)
+    try:
+        run(model, max_frames=args.max_frames, screenshot=args.screenshot)
+    except RuntimeError as e:
+        raise SkinmixerError(str(e)) from None
+    return 0
+
+
 def _cmd_samples(args) -> int:
     from .samples import generate
 
@@ -233,6 +249,11 @@ def build_parser() -> argparse.ArgumentParser:
     rend.add_argument("--mode", choices=["shaded", "junction"], default="shaded", help="junction: mixed faces in red")
     rend.add_argument("--skeleton", action="store_true", help="draw the skeleton over the mesh")
     rend.set_defaults(run=_cmd_render)
+    view = sub.add_parser("view", parents=[common], help="interactive window: orbit, play clips, LBS/DQS, weights")
+    view.add_argument("model", metavar="MODEL.glb")
+    view.add_argument("--max-frames", type=int, help=argparse.SUPPRESS)     # tests: draw N frames, then exit
+    view.add_argument("--screenshot", help=argparse.SUPPRESS)
+    view.set_defaults(run=_cmd_view)
     samples = sub.add_parser("samples", parents=[common], help="write the generated sample characters and demo recipes")
     samples.add_argument("--out", default="sample_assets", metavar="DIR", help="output folder (default sample_assets)")
     samples.add_argument("--sheet", metavar="PNG", help="also render a contact sheet (needs the viewer extra)")

@@ -161,3 +161,32 @@ if __name__ == "__main__" and "--regenerate" in sys.argv:
     for case in GOLDEN_CASES:
         Image.fromarray(_render(c, case)).save(GOLDENS / f"{case}.png")
         print("wrote", GOLDENS / f"{case}.png")
+
+
+def test_view_window_under_xvfb(tmp_path):
+    import os
+    import shutil
+    import subprocess
+    import time as _time
+    if shutil.which("Xvfb") is None:
+        pytest.skip("Xvfb not installed (apt-get install xvfb); .ci/run installs it")
+    pytest.importorskip("glfw")
+    display = ":%d" % (90 + os.getpid() % 50)
+    xvfb = subprocess.Popen(["Xvfb", display, "-screen", "0", "800x600x24", "-nolisten", "tcp"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        _time.sleep(1.0)
+        shot = tmp_path / "view.png"
+        env = dict(os.environ, DISPLAY=display)
+        r = subprocess.run([sys.executable, "-m", "skinmixer", "view", str(SAMPLES / "bird.glb"), "--max-frames", "4",
+                            "--screenshot", str(shot)], env=env, capture_output=True, text=True, timeout=120)
+        assert r.returncode == 0, r.stderr
+        from PIL import Image
+        img = np.asarray(Image.open(shot).convert("RGB")).astype(int)
+        assert (np.abs(img - img[0, 0]).sum(axis=2) > 30).mean() > 0.01      # the bird is drawn
+    finally:
+        xvfb.terminate()
+    env = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
+    r = subprocess.run([sys.executable, "-m", "skinmixer", "view", str(SAMPLES / "bird.glb")], env=env,
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "headless" in r.stderr

@@ -1,0 +1,113 @@
+"""``skinmixer view``: an interactive window (glfw) around the same renderer.
+
+Mouse: left drag orbits, wheel zooms. Keys: space play / pause, N / P next / previous clip,
+D toggles LBS / DQS, K the skeleton, J the junction highlight, W the weight heat map
+([ and ] pick the joint), R resets the camera, Esc quits.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from skinmixer.model import Model
+from skinmixer.skinning import lbs
+
+from .renderer import Renderer
+
+
+def run(model: Model, size=(1024, 768), max_frames: int | None = None, screenshot: str | None = None) -> None:
+    """Open a window on ``model`` and loop until it is closed (or ``max_frames`` are drawn)."""
+    import warnings
+
+    import glfw
+    import moderngl
+
+    warnings.filterwarnings("ignore", category=glfw.GLFWError)     # the RuntimeError below says it once
+    if not glfw.init():
+        raise RuntimeError("cannot open a window (no display?); use `skinmixer render` for headless images")
+    try:
+        glfw.window_hint(glfw.CONTEXT_VERSION_MAJOR, 3)
+        glfw.window_hint(glfw.CONTEXT_VERSION_MINOR, 3)
+        glfw.window_hint(glfw.OPENGL_PROFILE, glfw.OPENGL_CORE_PROFILE)
+        win = glfw.create_window(size[0], size[1], f"skinmixer view: {model.name}", None, None)
+        if not win:
+            raise RuntimeError("cannot create an OpenGL 3.3 window")
+        glfw.make_context_current(win)
+        ctx = moderngl.create_context()
+        r = Renderer(model, size, ctx=ctx)
+        st = {"yaw": 35.0, "pitch": 12.0, "zoom": 1.0, "play": True, "clip": 0 if model.clips else -1, "t": 0.0,
+              "skinning": "lbs", "skeleton": False, "mode": "shaded", "heat": -1, "drag": None}
+        rest = lbs(model.mesh.positions, model.skin, r.matrices(None, 0.0)[0])
+        lo0, hi0 = rest.min(0), rest.max(0)
+
+        def clip():
+            return model.clips[st["clip"]] if st["clip"] >= 0 else None
+
+        def on_key(w, key, sc, action, mods):
+            if action != glfw.PRESS:
+                return
+            if key == glfw.KEY_ESCAPE:
+                glfw.set_window_should_close(w, True)
+            elif key == glfw.KEY_SPACE:
+                st["play"] = not st["play"]
+            elif key in (glfw.KEY_N, glfw.KEY_P) and model.clips:
+                st["clip"] = (st["clip"] + (1 if key == glfw.KEY_N else -1)) % len(model.clips)
+                st["t"] = 0.0
+            elif key == glfw.KEY_D:
+                st["skinning"] = "dqs" if st["skinning"] == "lbs" else "lbs"
+            elif key == glfw.KEY_K:
+                st["skeleton"] = not st["skeleton"]
+            elif key == glfw.KEY_J:
+                st["mode"] = "junction" if st["mode"] != "junction" else "shaded"
+                r.set_mode(st["mode"])
+            elif key == glfw.KEY_W:
+                st["heat"] = 0 if st["heat"] < 0 else -1
+            elif key in (glfw.KEY_LEFT_BRACKET, glfw.KEY_RIGHT_BRACKET) and st["heat"] >= 0:
+                st["heat"] = (st["heat"] + (1 if key == glfw.KEY_RIGHT_BRACKET else -1)) % model.skeleton.n_joints
+            elif key == glfw.KEY_R:
+                st.update(yaw=35.0, pitch=12.0, zoom=1.0)
+
+        def on_button(w, button, action, mods):
+            if button == glfw.MOUSE_BUTTON_LEFT:
+                st["drag"] = glfw.get_cursor_pos(w) if action == glfw.PRESS else None
+
+        def on_move(w, x, y):
+            if st["drag"] is not None:
+                x0, y0 = st["drag"]
+                st["yaw"] += 0.4 * (x - x0)
+                st["pitch"] = float(np.clip(st["pitch"] + 0.4 * (y - y0), -89, 89))
+                st["drag"] = (x, y)
+
+        def on_scroll(w, dx, dy):
+            st["zoom"] = float(np.clip(st["zoom"] * (0.9 ** dy), 0.1, 10))
+
+        glfw.set_key_callback(win, on_key)
+        glfw.set_mouse_button_callback(win, on_button)
+        glfw.set_cursor_pos_callback(win, on_move)
+        glfw.set_scroll_callback(win, on_scroll)
+        last, frames = time.perf_counter(), 0
+        while not glfw.window_should_close(win):
+            now = time.perf_counter()
+            c = clip()
+            if st["play"] and c is not None and c.duration > 0:
+                st["t"] = (st["t"] + now - last) % c.duration
+            last = now
+            centre, half = (lo0 + hi0) / 2, (hi0 - lo0) / 2 * st["zoom"]
+            img = r.render(c, (c.start + st["t"]) if c else 0.0, st["skinning"], st["yaw"], st["pitch"],
+                           bounds=(centre - half, centre + half), heat_joint=st["heat"], skeleton=st["skeleton"])
+            ctx.copy_framebuffer(ctx.screen, r.fbo)
+            glfw.set_window_title(win, f"skinmixer view: {model.name} | {c.name if c else 'rest'} "
+                                       f"t={st['t']:.2f} | {st['skinning'].upper()}"
+                                       + (f" | weights of {model.skeleton.names[st['heat']]}" if st["heat"] >= 0 else ""))
+            glfw.swap_buffers(win)
+            glfw.poll_events()
+            frames += 1
+            if max_frames is not None and frames >= max_frames:
+                if screenshot:
+                    from PIL import Image
+                    Image.fromarray(img).save(screenshot)
+                break
+    finally:
+        glfw.terminate()
