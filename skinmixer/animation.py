@@ -24,10 +24,11 @@ import numpy as np
 from .model import Clip, Track
 from .plan import Plan
 from .skinning import global_transforms, local_poses
-from .transforms import decompose_matrix, invert_affine, matrix_to_quat, quat_mul, quat_normalize
+from .transforms import decompose_matrix, invert_affine, matrix_to_quat, quat_mul, quat_normalize, slerp
 
 FPS = 30
 WINDOW = (0.2, 0.1)        # weights of the neighbours at distance 1 and 2 (paper section 8.1)
+CROSSFADE = 6              # frames over which a jump between keyframes is blended
 JUMP_COST = 0.2            # Viterbi cost of leaving the candidate clip's frame order (see README)
 
 
@@ -75,6 +76,33 @@ class _Candidates:
             g, self.weight = _mapped_globals(loc, target, conf, plan.skeleton)
             self.local, self.mapped, self.loop = [loc], [g], [False]
         self.all_local = np.concatenate(self.local)
+        # Frame order inside each candidate clip: where a path that follows its clip goes next.
+        self.next = np.concatenate([_window_index(len(c), lp)[:, 3] + s for c, lp, s in
+                                    zip(self.local, self.loop, np.cumsum([0] + [len(c) for c in self.local])[:-1])])
+
+    def follow_path(self, path: np.ndarray, blend: int = CROSSFADE) -> list[tuple[int, np.ndarray]]:
+        """Jumps of a keyframe path and, for each, the frames the old clip would have played."""
+        out = []
+        for t in range(1, len(path)):
+            if path[t] != self.next[path[t - 1]]:
+                cont, c = [], path[t - 1]
+                for _ in range(blend):
+                    c = self.next[c]
+                    cont.append(c)
+                out.append((t, np.array(cont)))
+        return out
+
+
+def _crossfade(frames: np.ndarray, path: np.ndarray, jumps) -> np.ndarray:
+    """(T, 4) rotations along ``path``, each jump cross-faded over the next frames (as a
+    motion graph blends a transition) instead of switching pose in one frame."""
+    r = quat_normalize(frames[path].copy())
+    for t, cont in jumps:
+        n = min(len(cont), len(path) - t)
+        for i in range(n):
+            u = (i + 1) / (len(cont) + 1)
+            r[t + i] = slerp(frames[cont[i]], r[t + i], np.array(u))
+    return r
 
 
 def transfer_clip(plan: Plan, model_name: str, clip: Clip, fps: int = FPS, candidates: dict | None = None) -> Clip:
@@ -152,8 +180,9 @@ def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps) ->
             candidates[m] = _Candidates(plan, m, fps)
         cand = candidates[m]
         path, _ = choose_keyframes(target_g, _loops(local_i), cand.mapped, cand.loop, w_i * cand.weight)
+        follow = cand.follow_path(path)
         for k, jm in joints:
-            rw = cand.all_local[path, jm]
+            rw = _crossfade(cand.all_local[:, jm], path, follow)
             p = sk_r.parents[k]
             rk = matrix_to_quat(_rot_part(B[k]))
             rp = matrix_to_quat(_rot_part(B[p])) if p >= 0 else np.array([0.0, 0, 0, 1])
