@@ -15,12 +15,15 @@ from .animation import complete_animations, frame_times
 from .model import Mesh, Model
 from .plan import load_models, make_plan
 from .recipe import Recipe, load_recipe, parse_recipe
+from .report import mesh_metrics, weight_metrics
 from .skinning import global_transforms, local_poses, pose
 from .surface import fuse
 from .surface import preview as surface_preview
 from .transfer import transfer
 
 log = logging.getLogger("skinmixer")
+MEASURED = ("vertices", "faces", "junction_faces", "preserved_faces", "open_seam_edges", "junction_min_angle_deg",
+            "junction_quad_ratio", "components")
 
 
 @dataclass
@@ -102,9 +105,11 @@ def mix(recipe, stage=None, preview: bool = False) -> Result:
                      "bone_map": {m: {plan.models[m].skeleton.names[j]: [plan.skeleton.names[int(tg[j])],
                                                                           round(float(cf[j]), 6)]
                                       for j in range(len(tg))} for m, (tg, cf) in plan.bone_maps.items()}},
-        "mesh": {k: v for k, v in surf.stats.items() if k != "timings_s"},
+        # Stage bookkeeping first, then what report.py measures on the output itself wins.
+        "mesh": {**{k: v for k, v in surf.stats.items() if k != "timings_s"},
+                 **({} if preview else {k: v for k, v in mesh_metrics(model).items() if k in MEASURED})},
         "surface_timings_s": surf.stats["timings_s"],
-        "weights": tr.stats,
+        "weights": {**tr.stats, **weight_metrics(model)},
         "animations": anim_report,
     }
     return Result(model, report)
