@@ -191,6 +191,22 @@ def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps) ->
     return out
 
 
+def carry_morph_tracks(clips: list[Clip], plan: Plan, morph_index: dict) -> None:
+    """Give each output clip its source clip's morph-weight tracks, re-indexed to the output
+    targets (targets the mix dropped are left out)."""
+    from .model import MorphTrack
+    for clip in clips:
+        model, name = clip.name.split(".", 1)
+        src = plan.models[model].clip(name)
+        for mt in src.morph_tracks:
+            keep = [k for k, t in enumerate(mt.targets) if (model, int(t)) in morph_index]
+            if not keep:
+                continue
+            values = mt.values[..., keep]
+            targets = np.array([morph_index[(model, int(mt.targets[k]))] for k in keep], dtype=np.int64)
+            clip.morph_tracks.append(MorphTrack(targets, mt.times.copy(), values, mt.interpolation))
+
+
 def complete_animations(plan: Plan, fps: int = FPS) -> list[Clip]:
     """Output clips for the recipe's ``animations`` selection (``"all"``, ``"none"`` or a list)."""
     sel = plan.recipe.animations

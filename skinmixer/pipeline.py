@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
-from .animation import complete_animations, frame_times
+from .animation import carry_morph_tracks, complete_animations, frame_times
 from .model import Mesh, Model
 from .plan import load_models, make_plan
 from .recipe import Recipe, load_recipe, parse_recipe
@@ -88,8 +88,9 @@ def mix(recipe, stage=None, preview: bool = False) -> Result:
     done("weights", t)
     t = time.perf_counter()
     clips = complete_animations(plan)
+    carry_morph_tracks(clips, plan, tr.morph_index)
     done("animations", t)
-    mesh = Mesh(surf.positions, surf.triangles, tr.face_material, tr.normals, tr.uvs, tr.colors, [])
+    mesh = Mesh(surf.positions, surf.triangles, tr.face_material, tr.normals, tr.uvs, tr.colors, tr.morph_targets)
     model = Model(rec.name, mesh, plan.skeleton, tr.skin, clips, tr.materials)
     t = time.perf_counter()
     anim_report = [] if preview else _animation_report(plan, surf, model)

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .model import Materials, Skin
+from .model import Materials, MorphTarget, Skin
 from .plan import Plan
 from .surface import Surface
 from .textures import BaseColor
@@ -30,7 +30,12 @@ MAX_INFLUENCES = 4
 
 @dataclass
 class Transferred:
-    """Weights and attributes of every output vertex, plus the report's ``weights`` section."""
+    """Weights and attributes of every output vertex, plus the report's ``weights`` section.
+
+    ``morph_targets`` carry the inputs' blend shapes on their preserved vertices (zero on the
+    junction and elsewhere), named ``model.target``; ``morph_index`` maps (model, source
+    target index) to the output index, for the clips' weight tracks.
+    """
 
     skin: Skin
     normals: np.ndarray
@@ -39,6 +44,8 @@ class Transferred:
     face_material: np.ndarray
     materials: Materials
     stats: dict
+    morph_targets: list = None
+    morph_index: dict = None
 
 
 def remapped_weights(plan: Plan, model: str) -> np.ndarray:
@@ -221,8 +228,22 @@ def transfer(plan: Plan, s: Surface) -> Transferred:
         sel = s.face_model == mi
         src_mat = plan.models[n].mesh.face_material[s.face_source[sel]]
         face_material[sel] = np.where(src_mat >= 0, src_mat + offsets[mi], -1)
+    targets, morph_index = [], {}
+    for mi, n in enumerate(s.models):
+        sel = np.nonzero(s.vertex_model == mi)[0]
+        for ti, t in enumerate(plan.models[n].mesh.morph_targets):
+            dp = np.zeros((nV, 3))
+            dp[sel] = t.positions[s.vertex_source[sel]]
+            if not np.abs(dp).max() > 0:
+                continue              # the shape lives on geometry the mix did not keep
+            dn = None
+            if t.normals is not None:
+                dn = np.zeros((nV, 3))
+                dn[sel] = t.normals[s.vertex_source[sel]]
+            morph_index[(n, ti)] = len(targets)
+            targets.append(MorphTarget(f"{n}.{t.name}", dp, dn, t.weight))
     sums = skin.weights.sum(axis=1)
     stats = {"max_influences": int((skin.weights > 0).sum(axis=1).max()),
              "max_sum_error": float(np.abs(sums - 1).max()), "preserved_weight_l1": l1,
              "fallback_vertices": fallback}
-    return Transferred(skin, normals, uvs, colors, face_material, materials, stats)
+    return Transferred(skin, normals, uvs, colors, face_material, materials, stats, targets, morph_index)

@@ -98,3 +98,21 @@ def test_seam_colour_is_continuous(result):
     diff = np.abs(colour[pairs[:, 0]] - jcol[pairs[:, 1]]).max(axis=1)
     print(f"seam colour difference: median {np.median(diff):.3f}, p95 {np.percentile(diff, 95):.3f}")
     assert np.median(diff) < 0.12, np.median(diff)
+
+
+def test_morph_targets_survive_a_mix(tmp_path):
+    """robot_expressive's face shapes ride along when its head is grafted (zero off the head)."""
+    asset("robot_expressive")
+    r = mix({"models": {"human": {"path": str(ASSETS / "mannequiny.glb")},
+                        "robot": {"path": str(ASSETS / "robot_expressive.glb"), "scale": "auto"}},
+             "actions": [{"op": "replace", "target": "human:neck_01", "source": "robot:Neck"}], "name": "robot_head"})
+    names = [t.name for t in r.model.mesh.morph_targets]
+    assert names == ["robot.Angry", "robot.Surprised", "robot.Sad"]
+    moved = np.abs(r.model.mesh.morph_targets[0].positions).max(axis=1) > 0
+    assert 0 < moved.sum() < 0.5 * r.model.mesh.n_vertices
+    robot_clips = [c for c in r.model.clips if c.name.startswith("robot.")]
+    assert robot_clips and all(c.morph_tracks for c in robot_clips)
+    from skinmixer.gltf import write
+    write(r.model, tmp_path / "rh.glb")
+    from conftest import assert_valid
+    assert_valid(tmp_path / "rh.glb")
