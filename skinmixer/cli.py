@@ -142,6 +142,7 @@ def _cmd_render(args) -> int:
     from .gltf import read
 
     try:
+        import numpy as np
         from PIL import Image
 
         from viewer import render_frames
@@ -163,6 +164,35 @@ def _cmd_render(args) -> int:
     kw = dict(skinning=args.skinning, yaw=args.yaw, pitch=args.pitch, skeleton=args.skeleton)
     if args.mode == "junction":
         kw["mode"] = "junction"
+    out = Path(args.output)
+    if out.suffix.lower() == ".gif" or args.sequence:
+        if clip is None:
+            raise SkinmixerError("an animated GIF or an image sequence needs --clip")
+        from viewer import Renderer
+        from skinmixer.skinning import lbs
+        r = Renderer(model, (w, h))
+        if args.mode != "shaded":
+            r.set_mode(args.mode)
+        times = np.arange(clip.start, clip.end + 1e-9, 1.0 / args.fps) if clip.duration > 0 else np.array([clip.start])
+        pts = [lbs(model.mesh.positions, model.skin, r.matrices(clip, t)[0]) for t in times]
+        bounds = (np.min([p.min(0) for p in pts], axis=0), np.max([p.max(0) for p in pts], axis=0))
+        frames = [Image.fromarray(r.render(clip, t, args.skinning, args.yaw, args.pitch, bounds=bounds,
+                                           skeleton=args.skeleton)) for t in times]
+        if args.sequence:
+            seq = Path(args.sequence)
+            seq.mkdir(parents=True, exist_ok=True)
+            for i, f in enumerate(frames):
+                f.save(seq / f"{out.stem}_{i:04d}.png")
+        if out.suffix.lower() == ".gif":
+            tmp = out.with_name(f".{out.name}.tmp.gif")
+            frames[0].save(tmp, save_all=True, append_images=frames[1:], duration=int(1000 / args.fps), loop=0)
+            tmp.replace(out)
+        else:
+            tmp = out.with_name(f".{out.name}.tmp.png")
+            frames[0].save(tmp)
+            tmp.replace(out)
+        logging.getLogger("skinmixer").info("wrote %s (%d frames)", out, len(frames))
+        return 0
     if args.time is not None and clip is not None:
         from viewer import Renderer
         r = Renderer(model, (w, h))
@@ -171,7 +201,6 @@ def _cmd_render(args) -> int:
         img = r.render(clip, args.time, **{k: v for k, v in kw.items() if k != "mode"})
     else:
         img = render_frames(model, clip, args.frames if clip is not None else 1, (w, h), **kw)
-    out = Path(args.output)
     tmp = out.with_name(f".{out.name}.tmp.png")
     Image.fromarray(img).save(tmp)
     tmp.replace(out)
@@ -238,7 +267,8 @@ def build_parser() -> argparse.ArgumentParser:
     bld.set_defaults(run=_cmd_build)
     rend = sub.add_parser("render", parents=[common], help="render a model headless to PNG (GPU LBS / DQS)")
     rend.add_argument("model", metavar="MODEL.glb")
-    rend.add_argument("-o", "--output", required=True, metavar="OUT.png")
+    rend.add_argument("-o", "--output", required=True, metavar="OUT.png|OUT.gif",
+                      help="a PNG, or an animated GIF of the whole clip")
     rend.add_argument("--clip", help="clip name (default: the rest pose)")
     rend.add_argument("--time", type=float, help="one frame at this time of the clip")
     rend.add_argument("--frames", type=int, default=1, help="N evenly spaced frames side by side (contact sheet)")
@@ -248,6 +278,8 @@ def build_parser() -> argparse.ArgumentParser:
     rend.add_argument("--pitch", type=float, default=12.0, help="camera elevation, degrees")
     rend.add_argument("--mode", choices=["shaded", "junction"], default="shaded", help="junction: mixed faces in red")
     rend.add_argument("--skeleton", action="store_true", help="draw the skeleton over the mesh")
+    rend.add_argument("--fps", type=float, default=15.0, help="frame rate of a GIF or image sequence (default 15)")
+    rend.add_argument("--sequence", metavar="DIR", help="also write every frame of the clip as PNGs in DIR")
     rend.set_defaults(run=_cmd_render)
     view = sub.add_parser("view", parents=[common], help="interactive window: orbit, play clips, LBS/DQS, weights")
     view.add_argument("model", metavar="MODEL.glb")

@@ -190,3 +190,17 @@ def test_view_window_under_xvfb(tmp_path):
     r = subprocess.run([sys.executable, "-m", "skinmixer", "view", str(SAMPLES / "bird.glb")], env=env,
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "headless" in r.stderr
+
+
+def test_render_gif_and_sequence(tmp_path):
+    _ctx()
+    from PIL import Image
+
+    from skinmixer.cli import main
+    gif, seq = tmp_path / "f.gif", tmp_path / "seq"
+    assert main(["--quiet", "render", str(SAMPLES / "bird.glb"), "-o", str(gif), "--clip", "flap", "--size", "64x64",
+                 "--fps", "10", "--sequence", str(seq)]) == 0
+    with Image.open(gif) as im:
+        assert im.n_frames == 9                     # 0.8 s at 10 fps, both ends
+    assert len(list(seq.glob("f_*.png"))) == 9
+    assert main(["render", str(SAMPLES / "bird.glb"), "-o", str(gif)]) == 2   # a GIF needs a clip
