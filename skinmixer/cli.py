@@ -161,7 +161,27 @@ def _cmd_render(args) -> int:
             raise ValueError
     except ValueError:
         raise SkinmixerError(f"--size {args.size!r} must be WxH between 16 and 8192") from None
-    kw = dict(skinning=args.skinning, yaw=args.yaw, pitch=args.pitch, skeleton=args.skeleton)
+    heat = -1
+    if args.weights:
+        if args.weights not in model.skeleton.names:
+            from .recipe import suggest
+            raise SkinmixerError(f"{args.model}: no joint {args.weights!r}{suggest(args.weights, model.skeleton.names)}")
+        heat = model.skeleton.index(args.weights)
+    kw = dict(skinning=args.skinning, yaw=args.yaw, pitch=args.pitch, skeleton=args.skeleton, heat_joint=heat)
+    if args.turntable:
+        from viewer import Renderer
+        r = Renderer(model, (w, h))
+        if args.mode != "shaded":
+            r.set_mode(args.mode)
+        t0 = clip.start if clip is not None else 0.0
+        t = args.time if args.time is not None else t0
+        img = np.hstack([r.render(clip, t, args.skinning, args.yaw + 360.0 * i / args.turntable, args.pitch,
+                                  heat_joint=heat, skeleton=args.skeleton) for i in range(args.turntable)])
+        tmp = Path(args.output).with_name(f".{Path(args.output).name}.tmp.png")
+        Image.fromarray(img).save(tmp)
+        tmp.replace(Path(args.output))
+        logging.getLogger("skinmixer").info("wrote %s (turntable of %d views)", args.output, args.turntable)
+        return 0
     if args.mode == "junction":
         kw["mode"] = "junction"
     out = Path(args.output)
@@ -177,7 +197,7 @@ def _cmd_render(args) -> int:
         pts = [lbs(model.mesh.positions, model.skin, r.matrices(clip, t)[0]) for t in times]
         bounds = (np.min([p.min(0) for p in pts], axis=0), np.max([p.max(0) for p in pts], axis=0))
         frames = [Image.fromarray(r.render(clip, t, args.skinning, args.yaw, args.pitch, bounds=bounds,
-                                           skeleton=args.skeleton)) for t in times]
+                                           skeleton=args.skeleton, heat_joint=heat)) for t in times]
         if args.sequence:
             seq = Path(args.sequence)
             seq.mkdir(parents=True, exist_ok=True)
@@ -278,6 +298,8 @@ def build_parser() -> argparse.ArgumentParser:
     rend.add_argument("--pitch", type=float, default=12.0, help="camera elevation, degrees")
     rend.add_argument("--mode", choices=["shaded", "junction"], default="shaded", help="junction: mixed faces in red")
     rend.add_argument("--skeleton", action="store_true", help="draw the skeleton over the mesh")
+    rend.add_argument("--weights", metavar="JOINT", help="colour by the skin weights of this joint (heat map)")
+    rend.add_argument("--turntable", type=int, metavar="N", help="N views around the model, side by side")
     rend.add_argument("--fps", type=float, default=15.0, help="frame rate of a GIF or image sequence (default 15)")
     rend.add_argument("--sequence", metavar="DIR", help="also write every frame of the clip as PNGs in DIR")
     rend.set_defaults(run=_cmd_render)

@@ -204,3 +204,18 @@ def test_render_gif_and_sequence(tmp_path):
         assert im.n_frames == 9                     # 0.8 s at 10 fps, both ends
     assert len(list(seq.glob("f_*.png"))) == 9
     assert main(["render", str(SAMPLES / "bird.glb"), "-o", str(gif)]) == 2   # a GIF needs a clip
+
+
+def test_render_turntable_and_weights(tmp_path):
+    _ctx()
+    from PIL import Image
+
+    from skinmixer.cli import main
+    out = tmp_path / "t.png"
+    assert main(["--quiet", "render", str(SAMPLES / "humanoid.glb"), "-o", str(out), "--turntable", "3",
+                 "--size", "64x64", "--weights", "upperarm.l"]) == 0
+    img = np.asarray(Image.open(out).convert("RGB")).astype(int)
+    assert img.shape == (64, 192, 3)
+    red = (img[..., 0] > 150) & (img[..., 2] < 120)
+    blue = (img[..., 2] > 120) & (img[..., 0] < 80)
+    assert red.sum() > 5 and blue.sum() > red.sum()          # the upper arm glows, the rest is cold
