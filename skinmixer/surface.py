@@ -65,15 +65,18 @@ def _mean_edge(V: np.ndarray, F: np.ndarray) -> float:
     return float(np.linalg.norm(V[e[:, 0]] - V[e[:, 1]], axis=1).mean()) if len(F) else 0.0
 
 
-def _union_matrix(plan: Plan, names: list[str]) -> np.ndarray:
+def _relations(plan: Plan, names: list[str]) -> tuple[np.ndarray, np.ndarray]:
+    """(M, M) bool ``union`` (joined by attach or a union replace: ``min``) and ``linked``
+    (joined by any graft)."""
     idx = {n: i for i, n in enumerate(names)}
     U = np.zeros((len(names), len(names)), dtype=bool)
+    L = np.zeros_like(U)
     for a in plan.recipe.actions:
         if a.op in GRAFTS:
             i, j = idx[a.target.model], idx[a.source.model]
-            union = a.op == "attach" or a.blend == "union"
-            U[i, j] = U[j, i] = union
-    return U
+            L[i, j] = L[j, i] = True
+            U[i, j] = U[j, i] = a.op == "attach" or a.blend == "union"
+    return U, L
 
 
 def preview(plan: Plan) -> Surface:
@@ -112,16 +115,6 @@ def preview(plan: Plan) -> Surface:
     return s
 
 
-def _linked_matrix(plan: Plan, names: list[str]) -> np.ndarray:
-    idx = {n: i for i, n in enumerate(names)}
-    L = np.zeros((len(names), len(names)), dtype=bool)
-    for a in plan.recipe.actions:
-        if a.op in GRAFTS:
-            i, j = idx[a.target.model], idx[a.source.model]
-            L[i, j] = L[j, i] = True
-    return L
-
-
 def fuse(plan: Plan) -> Surface:
     """Build M_R from a plan (see the module docstring)."""
     t0 = time.perf_counter()
@@ -148,8 +141,7 @@ def fuse(plan: Plan) -> Surface:
     timings["presence"] = time.perf_counter() - t0
     # 2. Fields of the parts that can appear.
     t = time.perf_counter()
-    union = _union_matrix(plan, names)
-    linked = _linked_matrix(plan, names)
+    union, linked = _relations(plan, names)
     fields = []
     for i, (n, m, p) in enumerate(zip(names, models, pres)):
         # A model joined only by unions (an attached part) enters the min with the part it

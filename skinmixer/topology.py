@@ -106,3 +106,12 @@ def border_loops(triangles: np.ndarray) -> list[np.ndarray]:
             cur = nxt
         loops.append(np.array(loop, dtype=np.int64))
     return loops
+
+
+def vertex_normals(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """(V, 3) unit area-weighted vertex normals of triangles F (zero-area fans give 0)."""
+    fn = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    vn = np.zeros_like(V)
+    for k in range(3):
+        np.add.at(vn, F[:, k], fn)
+    return vn / np.maximum(np.linalg.norm(vn, axis=1, keepdims=True), 1e-20)

@@ -24,6 +24,7 @@ from .model import Materials, MorphTarget, Skin
 from .plan import Plan
 from .surface import Surface
 from .textures import BaseColor
+from .topology import vertex_normals as _vertex_normals
 
 MAX_INFLUENCES = 4
 
@@ -105,13 +106,6 @@ def _interpolate(plan: Plan, s: Surface, values: dict[str, np.ndarray], verts: n
         out[use] += a[use, None] * np.einsum("vk,vkc->vc", bc, val[tri])
     return out
 
-
-def _vertex_normals(V: np.ndarray, F: np.ndarray) -> np.ndarray:
-    fn = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
-    vn = np.zeros_like(V)
-    for k in range(3):
-        np.add.at(vn, F[:, k], fn)
-    return vn / np.maximum(np.linalg.norm(vn, axis=1, keepdims=True), 1e-20)
 
 
 def merge_materials(plan: Plan, s: Surface) -> tuple[Materials, np.ndarray, int]:

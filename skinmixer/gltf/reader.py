@@ -32,6 +32,7 @@ from ..transforms import decompose_matrix, invert_affine, quat_mul, quat_normali
 from .accessors import FLOAT, read_accessor
 from .document import Document, load_document, resolve_uri
 from .scene import NodeGraph, read_nodes
+from ..topology import vertex_normals as _vertex_normals
 
 log = logging.getLogger("skinmixer.gltf")
 
@@ -784,13 +785,6 @@ def _weld(part: dict) -> dict:
     out["faces"] = [(remap[f], m) for f, m in part["faces"]]
     return out
 
-
-def _vertex_normals(pos: np.ndarray, tris: np.ndarray) -> np.ndarray:
-    fn = np.cross(pos[tris[:, 1]] - pos[tris[:, 0]], pos[tris[:, 2]] - pos[tris[:, 0]])
-    vn = np.zeros_like(pos)
-    for k in range(3):
-        np.add.at(vn, tris[:, k], fn)
-    return vn / np.maximum(np.linalg.norm(vn, axis=1, keepdims=True), 1e-20)
 
 
 def _texture_infos(obj, pointer: str):

@@ -16,6 +16,7 @@ import numpy as np
 from ..model import Clip, Materials, Mesh, Model, Skin
 from .boxmodel import Builder
 from .rig import Rig, heat_weights
+from ..topology import vertex_normals as _vertex_normals
 
 
 @dataclass
@@ -31,13 +32,6 @@ class Part:
     joints: tuple[str, ...] = ()
     rigid: str | None = None
 
-
-def _vertex_normals(V: np.ndarray, F: np.ndarray) -> np.ndarray:
-    fn = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
-    vn = np.zeros_like(V)
-    for k in range(3):
-        np.add.at(vn, F[:, k], fn)
-    return vn / np.maximum(np.linalg.norm(vn, axis=1, keepdims=True), 1e-20)
 
 
 def build_model(name: str, b: Builder, rig: Rig, parts: dict[str, Part], colors: dict[str, tuple],
