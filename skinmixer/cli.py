@@ -135,6 +135,23 @@ def _cmd_build(args) -> int:
     return 0
 
 
+def _save_image(path, frames, fps: float = 15.0):
+    """Write one image (PNG) or frames (animated GIF) atomically: a temporary file renamed."""
+    from pathlib import Path
+
+    from PIL import Image
+
+    out = Path(path)
+    imgs = [Image.fromarray(f) if not isinstance(f, Image.Image) else f for f in frames]
+    gif = out.suffix.lower() == ".gif"
+    tmp = out.with_name(f".{out.name}.tmp" + (".gif" if gif else ".png"))
+    if gif:
+        imgs[0].save(tmp, save_all=True, append_images=imgs[1:], duration=int(1000 / fps), loop=0)
+    else:
+        imgs[0].save(tmp)
+    tmp.replace(out)
+
+
 def _cmd_render(args) -> int:
     from pathlib import Path
 
@@ -177,9 +194,7 @@ def _cmd_render(args) -> int:
         t = args.time if args.time is not None else t0
         img = np.hstack([r.render(clip, t, args.skinning, args.yaw + 360.0 * i / args.turntable, args.pitch,
                                   heat_joint=heat, skeleton=args.skeleton) for i in range(args.turntable)])
-        tmp = Path(args.output).with_name(f".{Path(args.output).name}.tmp.png")
-        Image.fromarray(img).save(tmp)
-        tmp.replace(Path(args.output))
+        _save_image(args.output, [img])
         logging.getLogger("skinmixer").info("wrote %s (turntable of %d views)", args.output, args.turntable)
         return 0
     if args.mode == "junction":
@@ -203,14 +218,7 @@ def _cmd_render(args) -> int:
             seq.mkdir(parents=True, exist_ok=True)
             for i, f in enumerate(frames):
                 f.save(seq / f"{out.stem}_{i:04d}.png")
-        if out.suffix.lower() == ".gif":
-            tmp = out.with_name(f".{out.name}.tmp.gif")
-            frames[0].save(tmp, save_all=True, append_images=frames[1:], duration=int(1000 / args.fps), loop=0)
-            tmp.replace(out)
-        else:
-            tmp = out.with_name(f".{out.name}.tmp.png")
-            frames[0].save(tmp)
-            tmp.replace(out)
+        _save_image(out, frames if out.suffix.lower() == ".gif" else frames[:1], args.fps)
         logging.getLogger("skinmixer").info("wrote %s (%d frames)", out, len(frames))
         return 0
     if args.time is not None and clip is not None:
@@ -221,9 +229,7 @@ def _cmd_render(args) -> int:
         img = r.render(clip, args.time, **{k: v for k, v in kw.items() if k != "mode"})
     else:
         img = render_frames(model, clip, args.frames if clip is not None else 1, (w, h), **kw)
-    tmp = out.with_name(f".{out.name}.tmp.png")
-    Image.fromarray(img).save(tmp)
-    tmp.replace(out)
+    _save_image(out, [img])
     logging.getLogger("skinmixer").info("wrote %s (%dx%d)", out, img.shape[1], img.shape[0])
     return 0
 

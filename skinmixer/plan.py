@@ -317,7 +317,6 @@ def bone_map(sk: Skeleton, sk_r: Skeleton, initial: np.ndarray, options: BoneMap
     and gets ``confidence(b') * s`` with s the similarity of the chosen candidate.
     """
     o = options or BoneMapOptions()
-    J = sk.n_joints
     target = np.array(initial, dtype=np.int64)
     conf = np.where(target >= 0, 1.0, 0.0)
     pos, root, param, val = _tree_features(sk)

@@ -1,7 +1,6 @@
 """`skinmixer build`: a folder of recipes, unchanged ones skipped, failures isolated."""
 
 import json
-import shutil
 
 from conftest import ROOT
 from skinmixer.cli import main

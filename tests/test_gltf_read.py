@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from conftest import asset
-from gltf_builder import Gltf, simple_skin
+from gltf_builder import simple_skin
 from skinmixer.gltf import read
 from skinmixer.skinning import pose
 from skinmixer.transforms import quat_to_matrix

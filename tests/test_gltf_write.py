@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conftest import ASSET_NAMES, asset, assert_valid
+from conftest import asset, assert_valid
 from gltf_builder import simple_skin
 from skinmixer.gltf import read, to_glb_bytes, write
 from skinmixer.skinning import pose

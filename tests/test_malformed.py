@@ -12,11 +12,10 @@ import random
 import struct
 import time
 
-import numpy as np
 import pytest
 
 from conftest import asset
-from gltf_builder import Gltf, simple_skin
+from gltf_builder import simple_skin
 from skinmixer.cli import main
 from skinmixer.errors import GltfError
 from skinmixer.gltf import read, to_glb_bytes

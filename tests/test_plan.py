@@ -7,7 +7,7 @@ import pytest
 
 from conftest import ASSETS, ROOT, asset
 from skinmixer.cli import main
-from skinmixer.plan import BoneMapOptions, make_plan, plan_json
+from skinmixer.plan import BoneMapOptions, make_plan
 from skinmixer.recipe import parse_recipe
 
 SAMPLES = ROOT / "sample_assets"

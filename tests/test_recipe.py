@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from conftest import ROOT, asset
+from conftest import ROOT
 from skinmixer.cli import main
 from skinmixer.plan import make_plan
 from skinmixer.recipe import RecipeError, inline_recipe, load_recipe, parse_recipe

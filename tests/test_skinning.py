@@ -7,7 +7,7 @@ from conftest import asset
 from skinmixer.gltf import read
 from skinmixer.model import Skin, Track
 from skinmixer.skinning import dqs, global_transforms, lbs, local_poses, pose, sample_track, skinning_matrices
-from skinmixer.transforms import quat_normalize, trs_to_matrix
+from skinmixer.transforms import trs_to_matrix
 
 
 @pytest.mark.parametrize("name", ["beetle_bot", "cesium_man", "fox", "mannequiny", "robot_expressive"])

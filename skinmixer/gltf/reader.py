@@ -28,7 +28,7 @@ import numpy as np
 from ..errors import GltfError, UnsupportedError
 from ..model import (Clip, Image, Materials, Mesh, Model, MorphTarget, MorphTrack, Skeleton,
                      Skin, Track)
-from ..transforms import decompose_matrix, invert_affine, quat_mul, quat_normalize, trs_to_matrix
+from ..transforms import decompose_matrix, invert_affine, quat_mul, quat_normalize
 from .accessors import FLOAT, read_accessor
 from .document import Document, load_document, resolve_uri
 from .scene import NodeGraph, read_nodes

@@ -194,7 +194,7 @@ def quadruped() -> Model:
         rows, cols = b.block_near(body, m([0.09, 0.59, 0.28]), 3, 3)
         leg = b.extrude(body, rows, cols, [m([0.12, 0.50, 0.31]), m([0.12, 0.30, 0.29]), m([0.12, 0.07, 0.30])],
                         [[0.055, 0.06], [0.04, 0.04], [0.035, 0.035]], 14, f"frontleg.{s}", normal=[1, 0, 0])
-        paw = b.cap(leg, "end", 3, 3, 0.015, f"frontleg.{s}", offset=-1)
+        b.cap(leg, "end", 3, 3, 0.015, f"frontleg.{s}", offset=-1)
         rows, cols = b.block_near(leg, m([0.12, 0.06, 0.33]), 2, 2)
         toe = b.extrude(leg, rows, cols, [m([0.12, 0.035, 0.39])], [[0.035, 0.025]], 2, f"frontleg.{s}", blend_rings=1,
                         normal=[1, 0, 0])
