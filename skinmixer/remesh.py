@@ -106,6 +106,10 @@ def _collapse(V, F, fixed, target, boundary_verts, forbidden):
     for _, a, b in cand:
         if locked[a] or locked[b]:
             continue
+        # Topology (F, vf) is kept current, so only the merged vertex is locked for this
+        # pass; the edge may have grown through an earlier collapse: check it again.
+        if _len(V[a] - V[b]) >= COLLAPSE * 0.5 * (target[a] + target[b]):
+            continue
         if fixed[a] or (a in boundary_verts and b not in boundary_verts):
             keep, gone = a, b
         else:
@@ -150,8 +154,7 @@ def _collapse(V, F, fixed, target, boundary_verts, forbidden):
                 F[f][F[f] == gone] = keep
                 vf[keep].add(f)
         V[keep] = pos
-        for v in na | nb | {a, b}:
-            locked[v] = True
+        locked[keep] = locked[gone] = True
         count += 1
     F = F[alive]
     return V, F, count

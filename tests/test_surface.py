@@ -37,7 +37,7 @@ MIXES = {
 }
 # Meshes made of one piece must come out as one connected body.
 ONE_PIECE = {"tail", "remove", "sample_centaur"}
-COARSE_SIDE = {"centaur", "composite", "tail"}
+COARSE_SIDE = {"centaur", "composite"}
 
 
 @pytest.fixture(scope="module", params=sorted(MIXES))
