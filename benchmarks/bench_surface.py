@@ -1,4 +1,6 @@
-"""Per-stage timings of the skeleton and surface stages on real mixes (not a test).
+"""Per-stage timings and peak memory of the skeleton and surface stages on real mixes (not a test).
+
+Peak memory is the process's maximum resident set so far (it only grows across mixes).
 
     python benchmarks/bench_surface.py [--repeat N] [--out timings.json]
 
@@ -9,6 +11,7 @@ import argparse
 import json
 import logging
 import os
+import resource
 import sys
 import time
 from pathlib import Path
@@ -50,7 +53,8 @@ def main():
             total = time.perf_counter() - t
             row = {"plan_s": round(t_plan, 3), **{f"{k}_s": v for k, v in surf.stats["timings_s"].items()},
                    "wall_s": round(total, 3), "junction_faces": surf.stats["junction_faces"],
-                   "grid": surf.stats["grid"]}
+                   "grid": surf.stats["grid"],
+                   "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)}
             if best is None or row["wall_s"] < best["wall_s"]:
                 best = row
         results[name] = best

@@ -50,13 +50,14 @@ def _check_animations(rec: Recipe, models: dict):
                 raise rec.error(f"animations[{k}]", f"{m} has no clip {c!r} (clips: {', '.join(names) or 'none'})")
 
 
-def mix(recipe, stage=None, preview: bool = False) -> Result:
+def mix(recipe, stage=None, preview: bool = False, progress=None) -> Result:
     """Mix the models of a recipe into one rigged, skinned, animated character.
 
     Parameters
     ----------
     recipe : Recipe, a recipe dict, or the path of a ``*.mix.json``
     stage : optional callback ``stage(name, seconds)`` after each stage (progress display)
+    progress : optional callback ``progress(step, done, total)`` inside long stages
     preview : skip the fusion: the inputs' faces with presence >= 1/2, skinned and animated
         on S_R (the paper's quick preview, for iterating on a recipe)
 
@@ -81,7 +82,7 @@ def mix(recipe, stage=None, preview: bool = False) -> Result:
     plan = make_plan(rec, raw)
     done("plan", t)
     t = time.perf_counter()
-    surf = surface_preview(plan) if preview else fuse(plan)
+    surf = surface_preview(plan) if preview else fuse(plan, progress)
     done("surface", t)
     t = time.perf_counter()
     tr = transfer(plan, surf)

@@ -228,7 +228,7 @@ def _relax(V, F, fixed, project, strength=0.5):
 
 
 def remesh(V: np.ndarray, F: np.ndarray, fixed: np.ndarray, target: np.ndarray, project=None,
-           iterations: int = 6, max_iterations: int = 15, forbidden: set | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
+           iterations: int = 6, max_iterations: int = 15, forbidden: set | None = None, progress=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
     """Remesh a triangle mesh with a per-vertex target edge length.
 
     Parameters
@@ -241,6 +241,7 @@ def remesh(V: np.ndarray, F: np.ndarray, fixed: np.ndarray, target: np.ndarray, 
         fewer than 1 % of the faces are split or collapsed in a pass)
     forbidden : edges (a, b), a < b, that must not be created (edges of the surrounding
         preserved mesh between two fixed vertices)
+    progress : optional callback ``progress(done, total)`` after each pass
 
     Returns
     -------
@@ -275,6 +276,8 @@ def remesh(V: np.ndarray, F: np.ndarray, fixed: np.ndarray, target: np.ndarray, 
         bfix[list(boundary_verts)] = True
         V = _relax(V, F, bfix, project)
         last = counts["split"] + counts["collapse"] - before
+        if progress:
+            progress(it + 1, max_iterations)
     used, F2 = np.unique(F, return_inverse=True)
     return V[used], F2.reshape(-1, 3), target[used], {"used": used, **counts}
 

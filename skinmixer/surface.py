@@ -115,8 +115,9 @@ def preview(plan: Plan) -> Surface:
     return s
 
 
-def fuse(plan: Plan) -> Surface:
-    """Build M_R from a plan (see the module docstring)."""
+def fuse(plan: Plan, progress=None) -> Surface:
+    """Build M_R from a plan (see the module docstring); ``progress(step, done, total)`` is
+    called during the long steps."""
     t0 = time.perf_counter()
     timings = {}
     names = list(plan.order)
@@ -176,7 +177,7 @@ def fuse(plan: Plan) -> Surface:
     out = _stitch(plan, names, models, pres, keep, SV, SF, h)
     timings["stitch"] = time.perf_counter() - t
     t = time.perf_counter()
-    _remesh_junction(out, MV, MF, h)
+    _remesh_junction(out, MV, MF, h, progress)
     timings["remesh"] = time.perf_counter() - t
     t = time.perf_counter()
     out.junction = sample(fields, out.positions)
@@ -242,7 +243,7 @@ def _sizing(s: Surface, h: float):
     return f
 
 
-def _remesh_junction(s: Surface, MV: np.ndarray, MF: np.ndarray, h: float):
+def _remesh_junction(s: Surface, MV: np.ndarray, MF: np.ndarray, h: float, progress=None):
     """Remesh the junction faces in place (preserved vertices fixed), then pair into quads."""
     from .remesh import pair_quads, remesh
 
@@ -274,7 +275,8 @@ def _remesh_junction(s: Surface, MV: np.ndarray, MF: np.ndarray, h: float):
     pe = lid[pe]
     pe = pe[(pe >= 0).all(axis=1)]
     forbidden = {tuple(e) for e in np.sort(pe, axis=1).tolist()}
-    RV, RF, _, info = remesh(JV, JF_local, fixed, target, project if len(MF) else None, forbidden=forbidden)
+    RV, RF, _, info = remesh(JV, JF_local, fixed, target, project if len(MF) else None, forbidden=forbidden,
+                             progress=(lambda d, t: progress("remesh", d, t)) if progress else None)
     used = info["used"]
     # Map back: surviving original locals keep their global ids; new vertices are appended.
     glob = np.empty(len(used), dtype=np.int64)
