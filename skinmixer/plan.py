@@ -75,10 +75,6 @@ class Plan:
     order: list[str] = field(default_factory=list)
     drivers: list[str] = field(default_factory=list)
 
-    def output_index(self, model: str, joint: str) -> int:
-        """Output joint that input ``model:joint`` maps to (copied, fused or propagated)."""
-        return int(self.bone_maps[model][0][self.models[model].skeleton.index(joint)])
-
 
 def _subtree(children: list[list[int]], j: int) -> list[int]:
     out, stack = [], [j]
