@@ -100,16 +100,15 @@ def _cmd_mix(args) -> int:
     if not out.parent.exists():
         raise RecipeError("command line", "-o", f"folder {out.parent} does not exist")
     log = logging.getLogger("skinmixer")
-    bar = None
-    if not args.quiet and args.log_format == "text" and sys.stderr.isatty():
-        def bar(step, done, total):        # a bar on the long steps, on a terminal only
-            n = int(30 * done / total)
-            sys.stderr.write(f"\r  {step:<8} [{'#' * n}{'.' * (30 - n)}] {done}/{total}")
-            if done == total:
-                sys.stderr.write("\r" + " " * 60 + "\r")
-            sys.stderr.flush()
+    def bar(step, done, total):            # a bar on the long steps, on a terminal only
+        n = int(30 * done / total)
+        sys.stderr.write(f"\r  {step:<8} [{'#' * n}{'.' * (30 - n)}] {done}/{total}")
+        if done == total:
+            sys.stderr.write("\r" + " " * 60 + "\r")
+        sys.stderr.flush()
+    on_terminal = not args.quiet and args.log_format == "text" and sys.stderr.isatty()
     result = mix(recipe, stage=lambda name, sec: log.info("%-10s %7.2f s", name, sec), preview=args.preview,
-                 progress=bar)
+                 progress=bar if on_terminal else None)
     write(result.model, out)
     if args.report:
         rp = Path(args.report)
