@@ -332,10 +332,10 @@ def bird() -> Model:
     r.add("head", "neck_02", [0, 0.85, 0.33], tip=[0, 0.83, 0.50])
     for s in "lr":
         m = lambda v: _mirror(s, v)
-        r.add(f"wing_01.{s}", "chest", m([0.11, 0.63, 0.16]))
-        r.add(f"wing_02.{s}", f"wing_01.{s}", m([0.45, 0.65, 0.15]))
-        r.add(f"wing_03.{s}", f"wing_02.{s}", m([0.80, 0.66, 0.12]))
-        r.add(f"wing_04.{s}", f"wing_03.{s}", m([1.05, 0.66, 0.07]), tip=m([1.25, 0.66, -0.02]))
+        r.add(f"wing_01.{s}", "chest", m([0.11, 0.63, 0.06]))
+        r.add(f"wing_02.{s}", f"wing_01.{s}", m([0.45, 0.65, 0.05]))
+        r.add(f"wing_03.{s}", f"wing_02.{s}", m([0.80, 0.66, 0.02]))
+        r.add(f"wing_04.{s}", f"wing_03.{s}", m([1.05, 0.66, -0.03]), tip=m([1.25, 0.66, -0.12]))
     for s in "lr":
         m = lambda v: _mirror(s, v)
         r.add(f"thigh.{s}", "pelvis", m([0.07, 0.44, -0.04]))
@@ -362,11 +362,11 @@ def bird() -> Model:
     b.cap(tail, "end", 2, 2, 0.004, "tail", offset=-1)
     for s in "lr":
         m = lambda v: _mirror(s, v)
-        rows, cols = b.block_near(body, m([0.10, 0.63, 0.14]), 3, 2)
+        rows, cols = b.block_near(body, m([0.10, 0.63, 0.04]), 3, 2)
         wing = b.extrude(body, rows, cols,
-                         [m([0.20, 0.64, 0.155]), m([0.45, 0.65, 0.15]), m([0.80, 0.66, 0.12]), m([1.05, 0.66, 0.07]),
-                          m([1.25, 0.66, -0.02])],
-                         [[0.12, 0.03], [0.16, 0.022], [0.15, 0.018], [0.11, 0.012], [0.05, 0.006]], 20, f"wing.{s}",
+                         [m([0.20, 0.64, 0.055]), m([0.45, 0.65, 0.05]), m([0.80, 0.66, 0.02]), m([1.05, 0.66, -0.03]),
+                          m([1.25, 0.66, -0.12])],
+                         [[0.12, 0.035], [0.16, 0.026], [0.15, 0.02], [0.11, 0.013], [0.05, 0.006]], 20, f"wing.{s}",
                          normal=[0, 0, 1])
         b.cap(wing, "end", 2, 3, 0.01, f"wing.{s}", offset=-1)
         rows, cols = b.block_near(body, m([0.07, 0.43, -0.04]), 2, 2)
