@@ -17,5 +17,6 @@ void main() {
     v_pos = p.xyz;
     v_nrm = mat3(m) * in_nrm;
     v_col = u_heat_joint >= 0.0 ? mix(vec3(0.1, 0.2, 0.8), vec3(0.95, 0.2, 0.1), heat) : in_col;
+    v_uv = in_uv;
     gl_Position = u_mvp * vec4(v_pos, 1.0);
 }

@@ -30,6 +30,22 @@ class BaseColor:
         self.model = model
         self._images: dict[int, np.ndarray | None] = {}
 
+    def image_bytes(self, material: int):
+        """(PIL RGBA image, UV set) of a material's base colour texture, or None."""
+        mats = self.model.materials.materials
+        if not 0 <= material < len(mats):
+            return None
+        info = mats[material].get("pbrMetallicRoughness", {}).get("baseColorTexture")
+        if info is None:
+            return None
+        try:
+            from PIL import Image
+            tex = self.model.materials.textures[info["index"]]
+            img = Image.open(io.BytesIO(self.model.materials.images[tex["source"]].data)).convert("RGBA")
+        except Exception:
+            return None
+        return img, int(info.get("texCoord", 0))
+
     def _image(self, tex_index: int):
         if tex_index in self._images:
             return self._images[tex_index]
@@ -45,8 +61,9 @@ class BaseColor:
         self._images[tex_index] = img
         return img
 
-    def at(self, faces: np.ndarray, bary: np.ndarray) -> np.ndarray:
-        """(n, 4) linear RGBA at points on ``faces`` (n,) with barycentrics (n, 3)."""
+    def at(self, faces: np.ndarray, bary: np.ndarray, texture: bool = True) -> np.ndarray:
+        """(n, 4) linear RGBA at points on ``faces`` (n,) with barycentrics (n, 3); without
+        ``texture``, only factor x vertex colour (a renderer samples the texture itself)."""
         mesh = self.model.mesh
         mats = self.model.materials.materials
         out = np.ones((len(faces), 4))
@@ -57,7 +74,7 @@ class BaseColor:
             pbr = mats[m].get("pbrMetallicRoughness", {}) if 0 <= m < len(mats) else {}
             out[sel] *= np.asarray(pbr.get("baseColorFactor", [1, 1, 1, 1]), dtype=np.float64)
             info = pbr.get("baseColorTexture")
-            if info is None:
+            if info is None or not texture:
                 continue
             uv_set = info.get("texCoord", 0)
             img = self._image(info["index"])

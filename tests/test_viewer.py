@@ -90,6 +90,7 @@ GOLDEN_CASES = {
     "quadruped_gallop_dqs": ("quadruped", "gallop", 0.2, "dqs", "shaded"),
     "centaur_rest_junction": ("centaur", None, 0.0, "lbs", "junction"),
     "centaur_walk_lbs": ("centaur", "horse.walk", 0.4, "lbs", "shaded"),
+    "centaur_wave_dqs": ("centaur", "human.wave", 1.0, "dqs", "shaded"),
     "fox_rest_lbs": ("fox", None, 0.0, "lbs", "shaded"),
     "fox_walk_dqs": ("fox", "Walk", 0.3, "dqs", "shaded"),
     "fox_run_lbs": ("fox", "Run", 0.5, "lbs", "shaded"),
@@ -219,3 +220,15 @@ def test_render_turntable_and_weights(tmp_path):
     red = (img[..., 0] > 150) & (img[..., 2] < 120)
     blue = (img[..., 2] > 120) & (img[..., 0] < 80)
     assert red.sum() > 5 and blue.sum() > red.sum()          # the upper arm glows, the rest is cold
+
+
+def test_osmesa_fallback_matches_egl(ctx):
+    import ctypes.util
+    if ctypes.util.find_library("OSMesa") is None:
+        pytest.skip("libOSMesa not installed (apt-get install libosmesa6); .ci/run installs it")
+    from viewer.context import _osmesa
+    from viewer import Renderer
+    m = _read("humanoid")
+    a = Renderer(m, (96, 96), ctx=ctx).render("walk", 0.2)
+    b = Renderer(m, (96, 96), ctx=_osmesa()).render("walk", 0.2)
+    assert _differs(a, b) <= 0.001

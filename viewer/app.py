@@ -1,6 +1,6 @@
 """``skinmixer view``: an interactive window (glfw) around the same renderer.
 
-Mouse: left drag orbits, wheel zooms. Keys: space play / pause, N / P next / previous clip,
+Mouse: left drag orbits, right drag pans, wheel zooms. Keys: space play / pause, N / P next / previous clip,
 D toggles LBS / DQS, K the skeleton, J the junction highlight, W the weight heat map
 ([ and ] pick the joint), R resets the camera, Esc quits.
 """
@@ -38,7 +38,8 @@ def run(model: Model, size=(1024, 768), max_frames: int | None = None, screensho
         ctx = moderngl.create_context()
         r = Renderer(model, size, ctx=ctx)
         st = {"yaw": 35.0, "pitch": 12.0, "zoom": 1.0, "play": True, "clip": 0 if model.clips else -1, "t": 0.0,
-              "skinning": "lbs", "skeleton": False, "mode": "shaded", "heat": -1, "drag": None}
+              "skinning": "lbs", "skeleton": False, "mode": "shaded", "heat": -1, "drag": None, "pan": None,
+              "offset": np.zeros(3)}
         rest = lbs(model.mesh.positions, model.skin, r.matrices(None, 0.0)[0])
         lo0, hi0 = rest.min(0), rest.max(0)
 
@@ -67,11 +68,13 @@ def run(model: Model, size=(1024, 768), max_frames: int | None = None, screensho
             elif key in (glfw.KEY_LEFT_BRACKET, glfw.KEY_RIGHT_BRACKET) and st["heat"] >= 0:
                 st["heat"] = (st["heat"] + (1 if key == glfw.KEY_RIGHT_BRACKET else -1)) % model.skeleton.n_joints
             elif key == glfw.KEY_R:
-                st.update(yaw=35.0, pitch=12.0, zoom=1.0)
+                st.update(yaw=35.0, pitch=12.0, zoom=1.0, offset=np.zeros(3))
 
         def on_button(w, button, action, mods):
             if button == glfw.MOUSE_BUTTON_LEFT:
                 st["drag"] = glfw.get_cursor_pos(w) if action == glfw.PRESS else None
+            elif button == glfw.MOUSE_BUTTON_RIGHT:
+                st["pan"] = glfw.get_cursor_pos(w) if action == glfw.PRESS else None
 
         def on_move(w, x, y):
             if st["drag"] is not None:
@@ -79,6 +82,13 @@ def run(model: Model, size=(1024, 768), max_frames: int | None = None, screensho
                 st["yaw"] += 0.4 * (x - x0)
                 st["pitch"] = float(np.clip(st["pitch"] + 0.4 * (y - y0), -89, 89))
                 st["drag"] = (x, y)
+            if st["pan"] is not None:
+                x0, y0 = st["pan"]
+                from .renderer import _view
+                rot = _view(st["yaw"], st["pitch"])
+                scale = float(np.abs(hi0 - lo0).max()) * st["zoom"] / size[1]
+                st["offset"] -= rot.T @ np.array([(x - x0) * scale, -(y - y0) * scale, 0.0])
+                st["pan"] = (x, y)
 
         def on_scroll(w, dx, dy):
             st["zoom"] = float(np.clip(st["zoom"] * (0.9 ** dy), 0.1, 10))
@@ -94,7 +104,7 @@ def run(model: Model, size=(1024, 768), max_frames: int | None = None, screensho
             if st["play"] and c is not None and c.duration > 0:
                 st["t"] = (st["t"] + now - last) % c.duration
             last = now
-            centre, half = (lo0 + hi0) / 2, (hi0 - lo0) / 2 * st["zoom"]
+            centre, half = (lo0 + hi0) / 2 + st["offset"], (hi0 - lo0) / 2 * st["zoom"]
             img = r.render(c, (c.start + st["t"]) if c else 0.0, st["skinning"], st["yaw"], st["pitch"],
                            bounds=(centre - half, centre + half), heat_joint=st["heat"], skeleton=st["skeleton"])
             ctx.copy_framebuffer(ctx.screen, r.fbo)

@@ -13,7 +13,7 @@ import numpy as np
 
 from skinmixer.model import Model
 from skinmixer.skinning import _dual_quaternions, global_transforms, local_poses, skinning_matrices
-from skinmixer.textures import BaseColor, linear_to_srgb
+from skinmixer.textures import BaseColor, srgb_to_linear
 from shaders import source
 
 from .context import headless
@@ -60,12 +60,34 @@ class Renderer:
                       for kind in ("lbs", "dqs")}
         self.lines = self.ctx.program(vertex_shader=source("lines.vert"), fragment_shader=source("lines.frag"))
         mesh = model.mesh
-        corners = mesh.triangles.reshape(-1)
+        # Corners grouped by material, so each material is one draw with its texture bound.
+        self.face_order = np.argsort(mesh.face_material, kind="stable")
+        corners = mesh.triangles[self.face_order].reshape(-1)
+        self.corner_order = np.argsort(np.repeat(self.face_order, 3) * 3 + np.tile(np.arange(3), mesh.n_faces),
+                                       kind="stable")
         self.n = len(corners)
         nrm = mesh.normals if mesh.normals is not None else np.zeros_like(mesh.positions)
+        bc = BaseColor(model)
+        fm = mesh.face_material[self.face_order]
+        uv = np.zeros((self.n, 2))
+        self.groups = []
+        for m in np.unique(fm):
+            faces = np.nonzero(fm == m)[0]
+            start, count = 3 * int(faces[0]), 3 * len(faces)
+            tex = bc.image_bytes(int(m))
+            texture = None
+            if tex is not None and tex[1] < len(mesh.uvs):
+                img, uv_set = tex
+                uv[start:start + count] = mesh.uvs[uv_set][corners[start:start + count]]
+                texture = self.ctx.texture(img.size, 4, img.tobytes())
+                texture.build_mipmaps()
+                texture.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
+            self.groups.append((start, count, texture))
+        self.corners = corners
         self.bufs = {
             "in_pos": self.ctx.buffer(mesh.positions[corners].astype("f4").tobytes()),
             "in_nrm": self.ctx.buffer(nrm[corners].astype("f4").tobytes()),
+            "in_uv": self.ctx.buffer(uv.astype("f4").tobytes()),
             "in_joints": self.ctx.buffer(np.pad(model.skin.joints, ((0, 0), (0, max(0, 4 - model.skin.joints.shape[1]))))
                                          [:, :4][corners].astype("i4").tobytes()),
             "in_weights": self.ctx.buffer(np.pad(model.skin.weights, ((0, 0), (0, max(0, 4 - model.skin.weights.shape[1]))))
@@ -80,21 +102,21 @@ class Renderer:
             self.vaos[kind] = self.ctx.vertex_array(prog, [
                 (self.bufs["in_pos"], "3f", "in_pos"), (self.bufs["in_nrm"], "3f", "in_nrm"),
                 (self.bufs["in_col"], "3f", "in_col"), (self.bufs["in_joints"], "4i", "in_joints"),
-                (self.bufs["in_weights"], "4f", "in_weights")])
+                (self.bufs["in_weights"], "4f", "in_weights"), (self.bufs["in_uv"], "2f", "in_uv")])
         self.line_buf = self.ctx.buffer(reserve=max(1, 24 * J))
         self.line_vao = self.ctx.vertex_array(self.lines, [(self.line_buf, "3f", "in_pos")])
 
     def set_mode(self, mode: str):
-        """``shaded`` (base colour: texture x factor x vertex colour, sampled per corner),
-        ``junction`` (the junction in red, everything else grey) or ``weights`` (use ``heat_joint``)."""
+        """``shaded`` (base colour factor x vertex colour, the texture sampled per pixel),
+        ``junction`` (the junction in red, everything else grey, no textures)."""
         mesh = self.model.mesh
+        F = mesh.n_faces
+        faces = np.repeat(self.face_order, 3)
         if mode == "shaded":
-            F = mesh.n_faces
-            faces = np.repeat(np.arange(F), 3)
-            bary = np.tile(np.eye(3), (F, 1))
-            cols = linear_to_srgb(BaseColor(self.model).at(faces, bary)[:, :3])
+            cols = BaseColor(self.model).at(faces, np.tile(np.eye(3), (F, 1)), texture=False)[:, :3]
         else:
-            cols = np.repeat(_face_colors(self.model, "junction"), 3, axis=0)
+            cols = srgb_to_linear(_face_colors(self.model, "junction")[faces])
+        self.textured = mode == "shaded"
         data = cols.astype("f4").tobytes()
         if "in_col" in self.bufs:
             self.bufs["in_col"].write(data)
@@ -129,7 +151,8 @@ class Renderer:
         self.bones.use(0)
         self.progs[skinning]["u_bones"].value = 0
         self.vaos[skinning].transform(out, mode=self.ctx.POINTS)
-        return np.frombuffer(out.read(), dtype=np.float32).reshape(-1, 3).astype(np.float64)
+        # Back in the model's corner order (the buffers are grouped by material).
+        return np.frombuffer(out.read(), dtype=np.float32).reshape(-1, 3).astype(np.float64)[self.corner_order]
 
     def render(self, clip=None, time: float = 0.0, skinning: str = "lbs", yaw: float = 35.0, pitch: float = 12.0,
                bounds=None, heat_joint: int = -1, skeleton: bool = False) -> np.ndarray:
@@ -162,7 +185,13 @@ class Renderer:
         self.fbo.use()
         self.ctx.enable(self.ctx.DEPTH_TEST)
         self.fbo.clear(0.93, 0.94, 0.96, 1.0, depth=1.0)
-        self.vaos[skinning].render()
+        prog["u_base"].value = 1
+        for start, count, texture in self.groups:
+            use = texture is not None and self.textured
+            prog["u_has_tex"].value = 1 if use else 0
+            if use:
+                texture.use(1)
+            self.vaos[skinning].render(first=start, vertices=count)
         if skeleton:
             sk = self.model.skeleton
             seg = [(G[j, :3, 3], G[sk.parents[j], :3, 3]) for j in range(sk.n_joints) if sk.parents[j] >= 0]
