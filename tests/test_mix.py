@@ -65,3 +65,13 @@ def test_preview_is_fast_and_valid(tmp_path):
     assert r.report["mesh"]["junction_faces"] == 0 and len(r.model.clips) == 6
     save(r.model, tmp_path / "p.glb")
     assert_valid(tmp_path / "p.glb")
+
+
+def test_json_log_lines_for_engine_hooks(tmp_path, capsys):
+    out = tmp_path / "t.glb"
+    h, q = str(SAMPLES / "humanoid.glb"), str(SAMPLES / "quadruped.glb")
+    assert main(["--log-format", "json", "mix", h, q, "--attach", "humanoid:pelvis=quadruped:tail_01", "-o", str(out)]) == 0
+    lines = [json.loads(x) for x in capsys.readouterr().err.splitlines()]
+    messages = [x["message"] for x in lines]
+    assert any(m.startswith("surface") for m in messages) and any(m.startswith("wrote") for m in messages)
+    assert {x["level"] for x in lines} <= {"info", "warning"}
