@@ -23,13 +23,15 @@ import numpy as np
 
 from .model import Clip, Track
 from .plan import Plan
+from .recipe import Completion
 from .skinning import global_transforms, local_poses
 from .transforms import decompose_matrix, invert_affine, matrix_to_quat, quat_mul, quat_normalize, slerp
 
 FPS = 30
-WINDOW = (0.2, 0.1)        # weights of the neighbours at distance 1 and 2 (paper section 8.1)
-CROSSFADE = 6              # frames over which a jump between keyframes is blended
-JUMP_COST = 0.2            # Viterbi cost of leaving the candidate clip's frame order (see README)
+# Completion defaults; a recipe's "completion" object overrides them (see recipe.Completion).
+WINDOW = Completion().window          # weights of the neighbours at distance 1 and 2 (section 8.1)
+CROSSFADE = Completion().crossfade    # frames over which a jump between keyframes is blended
+JUMP_COST = Completion().jump_cost    # Viterbi cost of leaving the candidate clip's frame order
 
 
 def frame_times(clip: Clip, fps: int = FPS) -> np.ndarray:
@@ -179,8 +181,10 @@ def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps) ->
         if m not in candidates:
             candidates[m] = _Candidates(plan, m, fps)
         cand = candidates[m]
-        path, _ = choose_keyframes(target_g, _loops(local_i), cand.mapped, cand.loop, w_i * cand.weight)
-        follow = cand.follow_path(path)
+        opt = plan.recipe.completion
+        path, _ = choose_keyframes(target_g, _loops(local_i), cand.mapped, cand.loop, w_i * cand.weight,
+                                   window=opt.window, jump_cost=opt.jump_cost)
+        follow = cand.follow_path(path, opt.crossfade)
         for k, jm in joints:
             rw = _crossfade(cand.all_local[:, jm], path, follow)
             p = sk_r.parents[k]
@@ -270,7 +274,8 @@ def _loops(local: np.ndarray) -> bool:
 
 
 def choose_keyframes(target_g: np.ndarray, target_loop: bool, cand_g: list[np.ndarray], cand_loop: list[bool],
-                     weight: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+                     weight: np.ndarray, window: tuple[float, float] = WINDOW,
+                     jump_cost: float = JUMP_COST) -> tuple[np.ndarray, np.ndarray]:
     """Pick one candidate frame per target frame.
 
     Parameters
@@ -278,6 +283,8 @@ def choose_keyframes(target_g: np.ndarray, target_loop: bool, cand_g: list[np.nd
     target_g : (T, K, 4) global rotations of the clip being completed, mapped onto S_R
     cand_g : list of (C_i, K, 4), the candidate clips' frames mapped onto S_R
     weight : (K,) joint weights
+    window : weights of the neighbour frames at distance 1 and 2
+    jump_cost : Viterbi cost of a jump (0 gives the paper's per-frame argmax)
 
     Returns
     -------
@@ -291,10 +298,10 @@ def choose_keyframes(target_g: np.ndarray, target_loop: bool, cand_g: list[np.nd
     starts = np.cumsum([0] + [len(c) for c in cand_g])
     cw = np.concatenate([_window_index(len(c), lp) + s for c, lp, s in zip(cand_g, cand_loop, starts[:-1])])
     scores = np.zeros_like(S)
-    for k, wgt in zip(range(5), (WINDOW[1], WINDOW[0], 1.0, WINDOW[0], WINDOW[1])):
+    for k, wgt in zip(range(5), (window[1], window[0], 1.0, window[0], window[1])):
         scores += wgt * S[tw[:, k]][:, cw[:, k]]
-    scores /= 1.0 + 2 * sum(WINDOW)
-    # Viterbi: following the candidate's own next frame is free, any other move costs JUMP_COST.
+    scores /= 1.0 + 2 * sum(window)
+    # Viterbi: following the candidate's own next frame is free, any other move costs jump_cost.
     nxt = cw[:, 3]
     prev_of = -np.ones(len(C), dtype=np.int64)
     prev_of[nxt] = np.arange(len(C))
@@ -302,7 +309,7 @@ def choose_keyframes(target_g: np.ndarray, target_loop: bool, cand_g: list[np.nd
     back = np.zeros((T, len(C)), dtype=np.int64)
     for t in range(1, T):
         best = int(np.argmax(value))
-        jump = value[best] - JUMP_COST
+        jump = value[best] - jump_cost
         stay = np.where(prev_of >= 0, value[np.maximum(prev_of, 0)], -np.inf)
         take_stay = stay >= jump
         back[t] = np.where(take_stay, prev_of, best)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from conftest import ROOT
+from conftest import ASSETS, ROOT, asset
 from skinmixer.animation import frame_times
 from skinmixer.pipeline import mix
 from skinmixer.model import Clip, Track
@@ -22,8 +22,8 @@ def test_frame_times_cover_the_clip_at_30_fps():
     assert len(frame_times(single)) == 1
 
 
-@pytest.fixture(scope="module")
-def centaur():
+def _mix_keeping_plan(recipe):
+    """Run the whole mix and return (result, plan); the plan is caught at the report step."""
     res = {}
     import skinmixer.pipeline as M
     orig = M._animation_report
@@ -33,10 +33,26 @@ def centaur():
         return orig(plan, surf, model)
     M._animation_report = keep
     try:
-        r = mix(SAMPLES / "centaur.mix.json")
+        r = mix(recipe)
     finally:
         M._animation_report = orig
     return r, res["plan"]
+
+
+@pytest.fixture(scope="module")
+def centaur():
+    return _mix_keeping_plan(SAMPLES / "centaur.mix.json")
+
+
+@pytest.fixture(scope="module")
+def real_centaur():
+    """The issue's centaur: mannequiny's torso on the fox, every clip of both."""
+    asset("fox")
+    return _mix_keeping_plan({
+        "models": {"fox": {"path": str(ASSETS / "fox.glb"), "scale": 0.01},
+                   "human": {"path": str(ASSETS / "mannequiny.glb")}},
+        "actions": [{"op": "replace", "target": "fox:b_Neck_04", "source": "human:spine_01"}],
+        "animations": "all", "name": "centaur"})
 
 
 def test_every_clip_is_completed(centaur):
@@ -47,8 +63,8 @@ def test_every_clip_is_completed(centaur):
         assert a["frames"] >= 2 and np.isfinite(a["jitter_ratio"]), a
 
 
-def test_own_bones_keep_the_source_local_rotations(centaur):
-    r, plan = centaur
+def _assert_own_bones_exact(r, plan):
+    """Bones driven by the clip's own model carry exactly its local rotations at every frame."""
     for out_clip in r.model.clips:
         src_name, clip_name = out_clip.name.split(".", 1)
         src = plan.models[src_name]
@@ -73,6 +89,23 @@ def test_own_bones_keep_the_source_local_rotations(centaur):
         assert checked > 5
 
 
+def test_own_bones_keep_the_source_local_rotations(centaur):
+    _assert_own_bones_exact(*centaur)
+
+
+def test_real_centaur_every_clip_exact_and_smooth(real_centaur):
+    """Issue 7's must-show: every fox and mannequiny clip, own bones exact, far field < 1e-5, jitter < 2."""
+    r, plan = real_centaur
+    names = [c.name for c in r.model.clips]
+    assert {"fox.Survey", "fox.Walk", "fox.Run"} <= set(names)
+    assert names == [f"{m}.{c.name}" for m in plan.order for c in plan.models[m].clips]
+    assert len(names) == 3 + len(plan.models["human"].clips)
+    _assert_own_bones_exact(r, plan)
+    for a in r.report["animations"]:
+        assert a["far_field_error"] < 1e-5, a
+        assert a["jitter_ratio"] < 2.0, a
+
+
 def test_choose_keyframes_finds_the_matching_frames():
     from skinmixer.animation import choose_keyframes
     from skinmixer.transforms import euler_to_quat
@@ -92,3 +125,29 @@ def test_other_models_bones_are_completed(centaur):
     assert len(moving) >= 3                                    # the horse moves in a human clip
     for a in r.report["animations"]:
         assert a["far_field_error"] < 1e-5
+
+
+def test_zero_jump_cost_is_the_papers_argmax():
+    from skinmixer.animation import choose_keyframes
+    rng = np.random.default_rng(3)
+    q = rng.normal(size=(60, 3, 4))
+    q /= np.linalg.norm(q, axis=2, keepdims=True)
+    path0, s0 = choose_keyframes(q[:25], False, [q[25:]], [False], np.ones(3), jump_cost=0.0)
+    _, s_all = choose_keyframes(q[:25], False, [q[25:]], [False], np.ones(3), jump_cost=10.0)
+    path, s = choose_keyframes(q[:25], False, [q[25:]], [False], np.ones(3))
+    assert s0.mean() >= s.mean() >= s_all.mean()             # the cost trades similarity ...
+    jumps = [int(np.sum(np.diff(p) != 1)) for p in (path0, path)]
+    assert jumps[0] > jumps[1]                                 # ... for fewer jumps
+
+
+def test_recipe_completion_options_reach_the_clips(centaur):
+    import json
+    r, _ = centaur
+    recipe = json.loads((SAMPLES / "centaur.mix.json").read_text())
+    recipe["completion"] = {"jump_cost": 0, "crossfade": 0}
+    for spec in recipe["models"].values():
+        spec["path"] = str(SAMPLES / spec["path"])
+    argmax = mix(recipe)
+    j_default = np.mean([a["jitter_ratio"] for a in r.report["animations"]])
+    j_argmax = np.mean([a["jitter_ratio"] for a in argmax.report["animations"]])
+    assert j_argmax > j_default

@@ -1,6 +1,7 @@
 """Recipes: the file and inline forms, and one clean error per kind of mistake."""
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -104,3 +105,17 @@ def test_parse_keeps_fields():
     r = parse_recipe(_edit(lambda d: d["actions"][0].update(include_parent=True)) | {"name": "x",
                      "animations": ["dog:walk"]}, ROOT, "t")
     assert r.actions[0].include_parent and r.animations == [("dog", "walk")] and r.name == "x"
+
+
+def test_completion_options_are_parsed_and_checked():
+    from skinmixer.recipe import Completion
+    base = {"models": {"a": "a.glb", "b": "b.glb"}, "actions": [{"op": "attach", "target": "a:x", "source": "b:y"}]}
+    assert parse_recipe(base, Path(".")).completion == Completion()
+    r = parse_recipe(dict(base, completion={"window": [0.5, 0], "jump_cost": 0, "crossfade": 0}), Path("."))
+    assert r.completion == Completion((0.5, 0.0), 0.0, 0)
+    for bad, field_ in [({"window": [0.2]}, "completion.window"), ({"window": [2, 0]}, "completion.window"),
+                        ({"jump_cost": -1}, "completion.jump_cost"), ({"crossfade": 2.5}, "completion.crossfade"),
+                        ({"fade": 1}, "completion.fade"), ([], "completion")]:
+        with pytest.raises(RecipeError) as e:
+            parse_recipe(dict(base, completion=bad), Path("."), "r.mix.json")
+        assert e.value.field == field_ and str(e.value).startswith("r.mix.json: " + field_)
