@@ -37,6 +37,30 @@ def asset(name: str) -> Path:
     return p
 
 
+# Mixes of the real assets used across tests: (models, actions); paths relative to ASSETS.
+REAL_MIXES = {
+    "centaur": ({"fox": {"path": "fox.glb", "scale": 0.01}, "human": {"path": "mannequiny.glb"}},
+                [{"op": "replace", "target": "fox:b_Neck_04", "source": "human:spine_01"}]),
+    "tail": ({"man": {"path": "cesium_man.glb"}, "fox": {"path": "fox.glb", "scale": 0.01}},
+             [{"op": "attach", "target": "man:Skeleton_torso_joint_1", "source": "fox:b_Tail01_012"}]),
+    "arm_swap": ({"human": {"path": "mannequiny.glb"}, "man": {"path": "cesium_man.glb"}},
+                 [{"op": "replace", "target": "human:upperarm.l", "source": "man:Skeleton_arm_joint_L__4_"}]),
+    "composite": ({"fox": {"path": "fox.glb", "scale": 0.01}, "human": {"path": "mannequiny.glb"},
+                   "man": {"path": "cesium_man.glb"}},
+                  [{"op": "replace", "target": "fox:b_Neck_04", "source": "human:spine_01"},
+                   {"op": "replace", "target": "human:upperarm.l", "source": "man:Skeleton_arm_joint_L__4_"}]),
+}
+
+
+def real_mix(name: str) -> dict:
+    """The recipe of one of REAL_MIXES, every clip completed; skips without the real assets."""
+    models, actions = REAL_MIXES[name]
+    for spec in models.values():
+        asset(spec["path"][:-4])
+    models = {k: dict(v, path=str(ASSETS / v["path"])) for k, v in models.items()}
+    return {"models": models, "actions": actions, "animations": "all", "name": name}
+
+
 @pytest.fixture(params=ASSET_NAMES)
 def any_asset(request) -> Path:
     return asset(request.param)

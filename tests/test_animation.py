@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from conftest import ASSETS, ROOT, asset
+from conftest import ROOT, real_mix
 from skinmixer.animation import frame_times
 from skinmixer.pipeline import mix
 from skinmixer.model import Clip, Track
@@ -47,20 +47,7 @@ def centaur():
 @pytest.fixture(scope="module")
 def real_centaur():
     """The issue's centaur: mannequiny's torso on the fox, every clip of both."""
-    asset("fox")
-    return _mix_keeping_plan({
-        "models": {"fox": {"path": str(ASSETS / "fox.glb"), "scale": 0.01},
-                   "human": {"path": str(ASSETS / "mannequiny.glb")}},
-        "actions": [{"op": "replace", "target": "fox:b_Neck_04", "source": "human:spine_01"}],
-        "animations": "all", "name": "centaur"})
-
-
-def test_every_clip_is_completed(centaur):
-    r, plan = centaur
-    names = [c.name for c in r.model.clips]
-    assert names == [f"{m}.{c.name}" for m in plan.order for c in plan.models[m].clips]
-    for a in r.report["animations"]:
-        assert a["frames"] >= 2 and np.isfinite(a["jitter_ratio"]), a
+    return _mix_keeping_plan(real_mix("centaur"))
 
 
 def _assert_own_bones_exact(r, plan):

@@ -3,31 +3,14 @@
 import numpy as np
 import pytest
 
-from conftest import ASSETS, ROOT, asset
+from conftest import ASSETS, REAL_MIXES, ROOT, asset, real_mix
 from skinmixer.pipeline import mix
 from skinmixer.skinning import pose
 
 SAMPLES = ROOT / "sample_assets"
-RECIPES = {
-    "centaur": ({"fox": {"path": "fox.glb", "scale": 0.01}, "human": {"path": "mannequiny.glb"}},
-                [{"op": "replace", "target": "fox:b_Neck_04", "source": "human:spine_01"}]),
-    "tail": ({"man": {"path": "cesium_man.glb"}, "fox": {"path": "fox.glb", "scale": 0.01}},
-             [{"op": "attach", "target": "man:Skeleton_torso_joint_1", "source": "fox:b_Tail01_012"}]),
-    "arm_swap": ({"human": {"path": "mannequiny.glb"}, "man": {"path": "cesium_man.glb"}},
-                 [{"op": "replace", "target": "human:upperarm.l", "source": "man:Skeleton_arm_joint_L__4_"}]),
-    "composite": ({"fox": {"path": "fox.glb", "scale": 0.01}, "human": {"path": "mannequiny.glb"},
-                   "man": {"path": "cesium_man.glb"}},
-                  [{"op": "replace", "target": "fox:b_Neck_04", "source": "human:spine_01"},
-                   {"op": "replace", "target": "human:upperarm.l", "source": "man:Skeleton_arm_joint_L__4_"}]),
-}
-
-
-@pytest.fixture(scope="module", params=sorted(RECIPES))
+@pytest.fixture(scope="module", params=sorted(REAL_MIXES))
 def result(request):
-    asset("fox")
-    models, actions = RECIPES[request.param]
-    models = {k: dict(v, path=str(ASSETS / v["path"])) for k, v in models.items()}
-    return mix({"models": models, "actions": actions, "animations": "all", "name": request.param})
+    return mix(real_mix(request.param))
 
 
 def test_weights_are_valid(result):
