@@ -50,6 +50,14 @@ def real_centaur():
     return _mix_keeping_plan(real_mix("centaur"))
 
 
+def test_every_clip_is_completed(centaur):
+    r, plan = centaur
+    names = [c.name for c in r.model.clips]
+    assert names == [f"{m}.{c.name}" for m in plan.order for c in plan.models[m].clips]
+    for a in r.report["animations"]:
+        assert a["frames"] >= 2 and np.isfinite(a["jitter_ratio"]), a
+
+
 def _assert_own_bones_exact(r, plan):
     """Bones driven by the clip's own model carry exactly its local rotations at every frame."""
     for out_clip in r.model.clips:
