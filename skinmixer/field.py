@@ -7,8 +7,11 @@ the winding number's 1/2 level instead of leaking. With the presence p_i at the 
 point, the per-point blend is the paper's Eq. 1 for replace operations and ``min`` for
 attach / union, with the reference implementation's guards (one side fully present and
 the other not: that side's distance exactly; both fully present: ``min``; both absent:
-the mean). With more than two models, each point uses the rule of the two models with
-the highest presence there.
+the mean). With more than two models, each point uses the rule of one pair: the most
+present model within reach, and the most present of the models it is joined to (a model
+kept whole far away - the fox's body at the composite's shoulder - has presence 1 there
+too, and blending the donated arm with it instead of with the shoulder would cut the arm
+off).
 """
 
 from __future__ import annotations
@@ -109,7 +112,7 @@ def sample(fields: list[ModelField], Q: np.ndarray, band: float | None = None) -
     return Samples(dist, pres, face, bary)
 
 
-def blend(s: Samples, union: np.ndarray) -> np.ndarray:
+def blend(s: Samples, union: np.ndarray, reach: float = np.inf, linked: np.ndarray | None = None) -> np.ndarray:
     """Blended signed distance (Q,) from per-model samples.
 
     Parameters
@@ -117,13 +120,21 @@ def blend(s: Samples, union: np.ndarray) -> np.ndarray:
     s : Samples of M models
     union : (M, M) bool, True where the two models are joined by attach / union (``min``),
         False for replace (Eq. 1)
+    reach : with more than two models, those farther than this from a point rank below
+        every nearer one when the pair that blends there is chosen
+    linked : (M, M) bool, True where two models are joined by an action; the second of
+        the pair is chosen among the first one's partners (all models when None)
     """
     M, n = s.dist.shape
     if M == 1:
         return s.dist[0].copy()
-    order = np.argsort(-s.pres, axis=0, kind="stable")          # the two most present models per point
-    i, j = order[0], order[1]
+    rank = s.pres - 2.0 * (np.abs(s.dist) >= reach)
     cols = np.arange(n)
+    i = np.argmax(rank, axis=0)                                # the most present model within reach
+    partner = np.ones((M, M), dtype=bool) if linked is None else linked.copy()
+    partner[~partner.any(axis=1)] = True                       # a model joined to none: any partner
+    np.fill_diagonal(partner, False)
+    j = np.argmax(np.where(partner[i].T, rank, -np.inf), axis=0)   # its most present partner
     big = np.finfo(np.float64).max / 4      # a model with nothing near: far outside, finite
     d0, d1 = np.minimum(s.dist[i, cols], big), np.minimum(s.dist[j, cols], big)
     p0, p1 = s.pres[i, cols], s.pres[j, cols]

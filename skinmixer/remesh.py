@@ -227,7 +227,7 @@ def _relax(V, F, fixed, project, strength=0.5):
     return out
 
 
-def remesh(V: np.ndarray, F: np.ndarray, fixed: np.ndarray, target: np.ndarray, project=None,
+def remesh(V: np.ndarray, F: np.ndarray, fixed: np.ndarray, target, project=None,
            iterations: int = 6, max_iterations: int = 15, forbidden: set | None = None, progress=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
     """Remesh a triangle mesh with a per-vertex target edge length.
 
@@ -235,7 +235,9 @@ def remesh(V: np.ndarray, F: np.ndarray, fixed: np.ndarray, target: np.ndarray, 
     ----------
     V : (n, 3); F : (m, 3)
     fixed : (n,) bool vertices that never move (the preserved borders)
-    target : (n,) target edge length per vertex (new vertices interpolate it)
+    target : (n,) target edge length per vertex (new vertices interpolate it), or a sizing
+        function f(points (k, 3)) -> (k,) evaluated again at every pass, so the target
+        follows the vertices as they move, split and collapse
     project : f(points (k, 3)) -> (k, 3) onto the surface's shape, or None
     iterations, max_iterations : at least / at most this many passes (it stops once
         fewer than 1 % of the faces are split or collapsed in a pass)
@@ -251,7 +253,8 @@ def remesh(V: np.ndarray, F: np.ndarray, fixed: np.ndarray, target: np.ndarray, 
     V = np.asarray(V, dtype=np.float64).copy()
     F = np.asarray(F, dtype=np.int64).copy()
     fixed = np.asarray(fixed, dtype=bool).copy()
-    target = np.asarray(target, dtype=np.float64).copy()
+    sizing = target if callable(target) else None
+    target = np.asarray(sizing(V) if sizing else target, dtype=np.float64).copy()
     last = len(F)
     forbidden = forbidden or set()
     counts = {"split": 0, "collapse": 0, "flip": 0, "iterations": 0}
@@ -260,6 +263,8 @@ def remesh(V: np.ndarray, F: np.ndarray, fixed: np.ndarray, target: np.ndarray, 
             break                 # converged: fewer than 1 % of the faces still change
         counts["iterations"] += 1
         before = counts["split"] + counts["collapse"]
+        if sizing and it:
+            target = np.asarray(sizing(V), dtype=np.float64)
         ef = _edge_faces(F)
         boundary_edges = {e for e, fs in ef.items() if len(fs) == 1}
         boundary_verts = {v for e in boundary_edges for v in e}

@@ -29,6 +29,7 @@ AGREE = 0.25            # a preserved face lies within 0.25 h of the blended sur
 TRIM = 1.5              # the isosurface is cut 1.5 h away from the preserved faces
 PAIR = 5.0              # loops further apart than 5 h are not partners
 BAND = 8.0              # grid distances are exact within 8 h of each surface
+REACH = 6.0             # with 3+ models, a pair within 6 h blends (see field.blend)
 
 
 @dataclass
@@ -153,13 +154,13 @@ def fuse(plan: Plan, progress=None) -> Surface:
         fields.append(ModelField(n, m.mesh.positions, p.tris[use], p.presence, np.nonzero(use)[0]))
     pts, dims, h_grid = grid(region[0], region[1], h)
     samples = sample(fields, pts, band=BAND * h_grid)
-    delta = blend(samples, union)
+    delta = blend(samples, union, REACH * h_grid, linked)
     timings["field"] = time.perf_counter() - t
     # 3. Preserved faces.
     t = time.perf_counter()
     keep = []
     for m, p in zip(models, pres):
-        keep.append(_preserved(m, p, fields, union, region, h))
+        keep.append(_preserved(m, p, fields, union, linked, region, h))
     timings["faces"] = time.perf_counter() - t
     # 4. Isosurface, trimmed off the preserved faces.
     t = time.perf_counter()
@@ -258,7 +259,6 @@ def _remesh_junction(s: Surface, MV: np.ndarray, MF: np.ndarray, h: float, progr
     JV = s.positions[local]
     fixed = local < n_pres
     sizing = _sizing(s, h)
-    target = sizing(JV)
 
     def project(q):
         # Onto the blended shape; a cap far from it (an unpaired loop) just relaxes, or
@@ -275,7 +275,7 @@ def _remesh_junction(s: Surface, MV: np.ndarray, MF: np.ndarray, h: float, progr
     pe = lid[pe]
     pe = pe[(pe >= 0).all(axis=1)]
     forbidden = {tuple(e) for e in np.sort(pe, axis=1).tolist()}
-    RV, RF, _, info = remesh(JV, JF_local, fixed, target, project if len(MF) else None, forbidden=forbidden,
+    RV, RF, _, info = remesh(JV, JF_local, fixed, sizing, project if len(MF) else None, forbidden=forbidden,
                              progress=(lambda d, t: progress("remesh", d, t)) if progress else None)
     used = info["used"]
     # Map back: surviving original locals keep their global ids; new vertices are appended.
@@ -310,7 +310,7 @@ def _remesh_junction(s: Surface, MV: np.ndarray, MF: np.ndarray, h: float, progr
     s.stats["remesh_ops"] = {k: v for k, v in info.items() if k != "used"}
 
 
-def _preserved(m, p: ModelPresence, fields, union, region, h) -> np.ndarray:
+def _preserved(m, p: ModelPresence, fields, union, linked, region, h) -> np.ndarray:
     """(F,) bool faces of one model kept verbatim."""
     fp = p.face_presence()
     whole = p.decided == 1
@@ -325,7 +325,7 @@ def _preserved(m, p: ModelPresence, fields, union, region, h) -> np.ndarray:
         idx = np.nonzero(test)[0]
         a, b, c = V[tri[idx, 0]], V[tri[idx, 1]], V[tri[idx, 2]]
         q = np.concatenate([a, b, c, (a + b) / 2, (b + c) / 2, (c + a) / 2, (a + b + c) / 3])
-        d = np.abs(blend(sample(fields, q), union)).reshape(7, -1).max(axis=0)
+        d = np.abs(blend(sample(fields, q), union, REACH * h, linked)).reshape(7, -1).max(axis=0)
         ok[idx] = d <= AGREE * h
         near[idx] = d <= 1.0 * h
     sel = open_close(ok, p.tris, len(p.canon), near)

@@ -43,6 +43,22 @@ def test_blend_rules():
     assert np.array_equal(union, d.min(axis=0))
 
 
+def test_three_models_blend_the_joined_pair_within_reach():
+    # Model 0 (a body kept whole, far away, presence 1), 1 (the shoulder, fading) and 2 (the
+    # donated arm, fading in); 1-2 and 0-1 are joined, 0-2 are not. At this point the arm
+    # and the shoulder must blend by Eq. 1, not the far body with either of them.
+    d = np.array([[5.0], [0.4], [-0.2]])
+    p = np.array([[1.0], [0.3], [0.6]])
+    s = Samples(d, p, np.zeros((3, 1), dtype=int), np.zeros((3, 1, 3)))
+    linked = np.array([[0, 1, 0], [1, 0, 1], [0, 1, 0]], dtype=bool)
+    eq1 = (0.3 * 0.4 + 0.6 * -0.2) / 0.9
+    out = blend(s, np.zeros((3, 3), dtype=bool), reach=1.0, linked=linked)
+    assert np.isclose(out[0], eq1)
+    # Without reach the far body ranks first, and without partners it pairs with the arm.
+    assert blend(s, np.zeros((3, 3), dtype=bool))[0] == 5.0
+    assert not np.isclose(blend(s, np.zeros((3, 3), dtype=bool), reach=1.0)[0], 5.0)
+
+
 def test_grid_layout_and_cap():
     pts, dims, h = grid(np.zeros(3), np.array([1.0, 2.0, 3.0]), 0.5)
     assert dims == (3, 5, 7) and len(pts) == 105 and np.allclose(pts[1] - pts[0], [0.5, 0, 0])

@@ -35,9 +35,11 @@ MIXES = {
     "robot_arm": ({"human": "mannequiny.glb", "robot": {"path": "robot_expressive.glb", "scale": "auto"}},
                   [{"op": "replace", "target": "human:upperarm.r", "source": "robot:UpperArm.R"}], ASSETS),
 }
-# Meshes made of one piece must come out as one connected body.
-ONE_PIECE = {"tail", "remove", "sample_centaur"}
-COARSE_SIDE = {"centaur", "composite"}
+# The inputs whose preserved faces the junction joins into one connected main body. Where
+# the piece at the seam is separate in the input (mannequiny's torso, robot_expressive's
+# rigid arm) it is kept whole beside the junction rather than cut.
+JOINED = {"tail": ["fox", "man"], "remove": ["man"], "sample_centaur": ["horse", "human"], "arm_swap": ["human", "man"],
+          "composite": ["human", "man"], "centaur": ["fox"], "robot_arm": ["human"]}
 
 
 @pytest.fixture(scope="module", params=sorted(MIXES))
@@ -62,8 +64,7 @@ def test_seam_is_closed_and_manifold(mixed):
     u, inv, cnt = np.unique(he, axis=0, return_inverse=True, return_counts=True)
     bad = (cnt[inv.ravel()] > 1) & in_junction
     assert bad.sum() <= max(2, 0.002 * in_junction.sum()), bad.sum()
-    if name in ONE_PIECE:
-        assert sorted(st["main_component_models"]) == sorted(plan.order)
+    assert st["main_component_models"] == JOINED[name]
 
 
 def test_preserved_faces_are_verbatim(mixed):
@@ -83,13 +84,10 @@ def test_junction_quality(mixed):
     assert 0.7 <= r["median"] <= 1.4, r
     assert a["median"] > 30, a
     assert st["junction_quad_ratio"] > 0.7
-    # The grading target (p5 above 0.35) is met except where a coarse side (the fox, 9 cm
-    # edges) meets a junction curved on a finer scale than its own edges: recorded in the
-    # issue as not yet reached; this floor only guards against regressions.
-    assert r["p5"] > (0.15 if name in COARSE_SIDE else 0.35), r
-    # A fan cap is the recorded fallback for a loop without partner; only the three-model
-    # composite needs one (a second, small junction hole at the donated arm's shoulder).
-    assert st["fallback_caps"] <= (1 if name == "composite" else 0)
+    # Graded from the fox's 9 cm edges to the humanoid's 1 cm: few slivers anywhere.
+    assert r["p5"] > 0.35, r
+    # A fan cap is the fallback for a loop without a partner; no real mix needs one.
+    assert st["fallback_caps"] == 0
 
 
 def test_birth_records_cover_junction(mixed):
