@@ -9,7 +9,10 @@ No solver, no hole (see shared/reference/junction-notes.md):
 4. :func:`loft` - join each pair with a triangle strip chosen by dynamic programming
    (least total area), which always closes; L's vertices are the preserved vertices
    themselves, shared, not duplicated;
-5. :func:`fan` - a loop left without a partner is capped by a fan (counted in the report).
+5. :func:`shadow` - a loop left without a partner opens a hole in the surface it faces
+   (the receiver of an attach that the part only touches, or a junction piece that ended
+   short of a thin part) and is lofted to that hole;
+6. :func:`fan` - a loop left without any partner is capped by a fan (counted in the report).
 """
 
 from __future__ import annotations
@@ -18,7 +21,7 @@ import igl
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .topology import border_loops, face_components
+from .topology import border_loops, edge_counts, face_components
 
 
 def isosurface(values: np.ndarray, points: np.ndarray, dims: tuple[int, int, int]) -> tuple[np.ndarray, np.ndarray]:
@@ -34,6 +37,21 @@ def isosurface(values: np.ndarray, points: np.ndarray, dims: tuple[int, int, int
     F = F[(F[:, 0] != F[:, 1]) & (F[:, 1] != F[:, 2]) & (F[:, 0] != F[:, 2])]
     used, F = np.unique(F, return_inverse=True)
     return V[used], F.reshape(-1, 3)
+
+
+def face_normals(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """(F, 3) unit face normals (zero for degenerate faces)."""
+    n = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    return n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-30)
+
+
+def vertex_normals(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """(V, 3) unit area-weighted vertex normals."""
+    n = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    out = np.zeros_like(V)
+    for k in range(3):
+        np.add.at(out, F[:, k], n)
+    return out / np.maximum(np.linalg.norm(out, axis=1, keepdims=True), 1e-30)
 
 
 def trim(V: np.ndarray, F: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -182,6 +200,105 @@ def loft(L: np.ndarray, C: np.ndarray, PL: np.ndarray, PC: np.ndarray) -> np.nda
             tris.append([C[cw[k - 1]], C[cw[k]], L[i % n]])
             k -= 1
     return np.array(tris[::-1], dtype=np.int64)
+
+
+def _inside_polygon(q: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    """(Q,) bool 2-D points q (Q, 2) inside the closed polygon poly (k, 2) (crossing number)."""
+    a, b = poly, np.roll(poly, -1, axis=0)
+    y = q[:, 1:2]
+    crosses = (a[None, :, 1] > y) != (b[None, :, 1] > y)
+    t = (y - a[None, :, 1]) / np.where(b[:, 1] == a[:, 1], 1e-30, b[:, 1] - a[:, 1])[None]
+    x = a[None, :, 0] + t * (b[None, :, 0] - a[None, :, 0])
+    return ((crosses & (q[:, 0:1] < x)).sum(axis=1) % 2) == 1
+
+
+def _polygon_distance(q: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    """(Q,) distance of 2-D points to the polygon's edges."""
+    a, b = poly[None], np.roll(poly, -1, axis=0)[None]
+    ab = b - a
+    t = np.clip(((q[:, None] - a) * ab).sum(2) / np.maximum((ab * ab).sum(2), 1e-30), 0, 1)
+    return np.linalg.norm(q[:, None] - (a + t[..., None] * ab), axis=2).min(axis=1)
+
+
+def shadow(V: np.ndarray, F: np.ndarray, loop: np.ndarray, reach: float, margin: float) -> np.ndarray:
+    """The faces of a surface that a closed loop faces: a disk to remove so the loop can be
+    lofted to the hole it leaves.
+
+    A face is under the loop when its centroid, projected on the loop's plane, lies inside
+    the loop (or within ``margin`` of it: a thin part's loop is narrower than the faces) and
+    within ``reach`` of the plane. Of those, the edge-connected patch nearest the plane is
+    taken, notches filled; it must be a disk (one border loop, Euler characteristic 1) or
+    nothing is returned.
+
+    Parameters
+    ----------
+    V : (n, 3); F : (m, 3) the surface
+    loop : (k, 3) the loop's points, in order
+
+    Returns
+    -------
+    (m,) bool faces to remove (all False when there is no clean disk)
+    """
+    none = np.zeros(len(F), dtype=bool)
+    if len(F) == 0 or len(loop) < 3:
+        return none
+    c = loop.mean(axis=0)
+    normal = np.cross(loop - c, np.roll(loop, -1, axis=0) - c).sum(axis=0)
+    if np.linalg.norm(normal) < 1e-30:
+        return none
+    normal /= np.linalg.norm(normal)
+    e1 = np.cross(normal, [1.0, 0, 0] if abs(normal[0]) < 0.9 else [0, 1.0, 0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(normal, e1)
+    G = V[F].mean(axis=1) - c
+    radius = np.linalg.norm(loop - c, axis=1).max()
+    cand = np.linalg.norm(G, axis=1) <= radius + reach + margin
+    cand &= np.abs(G @ normal) <= reach
+    idx = np.nonzero(cand)[0]
+    if not len(idx):
+        return none
+    P2 = np.stack([(loop - c) @ e1, (loop - c) @ e2], axis=1)
+    q = np.stack([G[idx] @ e1, G[idx] @ e2], axis=1)
+    under = _inside_polygon(q, P2) | (_polygon_distance(q, P2) <= margin)
+    idx = idx[under]
+    if not len(idx):
+        return none
+    # Edge-connected patches of the faces under the loop; the nearest to its plane wins.
+    sub = F[idx]
+    e = np.sort(sub[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+    _, inv = np.unique(e, axis=0, return_inverse=True)
+    inv = inv.reshape(-1)
+    owner = np.repeat(np.arange(len(idx)), 3)
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import connected_components
+    inc = sp.coo_matrix((np.ones(len(inv)), (owner, inv)), shape=(len(idx), inv.max() + 1)).tocsr()
+    _, lab = connected_components(inc @ inc.T, directed=False)
+    depth = np.abs(G[idx] @ normal)
+    best = min(np.unique(lab), key=lambda k: (depth[lab == k].mean(), k))
+    patch = none.copy()
+    patch[idx[lab == best]] = True
+    # Fill notches and pinholes: add faces sharing two or more edges with the patch.
+    all_e = np.sort(F[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+    _, einv = np.unique(all_e, axis=0, return_inverse=True)
+    einv = einv.reshape(-1, 3)
+    for _ in range(4):
+        in_patch = np.zeros(einv.max() + 1, dtype=np.int64)
+        np.add.at(in_patch, einv[patch].ravel(), 1)
+        add = ~patch & ((in_patch[einv] > 0).sum(axis=1) >= 2)
+        if not add.any():
+            break
+        patch |= add
+    T = F[patch]
+    edges, counts = edge_counts(T)
+    n_v = len(np.unique(T))
+    if n_v - len(edges) + len(T) != 1 or len(border_loops(T)) != 1 or (counts > 2).any():
+        return none
+    # The hole must not touch a border the surface already has (it would merge with it).
+    full_edges, full_counts = edge_counts(F)
+    if np.isin(edges[counts == 1], full_edges[full_counts == 1]).all(axis=1).any() or \
+            np.isin(np.unique(edges[counts == 1]), full_edges[full_counts == 1]).any():
+        return none
+    return patch
 
 
 def fan(loop: np.ndarray, centre_id: int) -> np.ndarray:

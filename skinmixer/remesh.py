@@ -84,6 +84,22 @@ def _split(V, F, fixed, target, boundary_edges):
     return V, F, fixed, target, len(newV)
 
 
+def _collapse_ok(V, ring, keep, gone, pos, limit) -> bool:
+    """Whether moving ``keep`` and ``gone`` to ``pos`` keeps every ring triangle's
+    orientation and leaves no edge longer than ``limit`` (or a split would undo it)."""
+    for tri in ring:
+        before = _cross(V[tri[1]] - V[tri[0]], V[tri[2]] - V[tri[0]])
+        P = V[tri].copy()
+        P[tri == gone] = pos
+        P[tri == keep] = pos
+        after = _cross(P[1] - P[0], P[2] - P[0])
+        if np.dot(before, after) <= 0 or _len(after) < 1e-12 * max(_len(before), 1e-30):
+            return False
+        if any(_len(P[k] - P[(k + 1) % 3]) > limit for k in range(3)):
+            return False
+    return True
+
+
 def _collapse(V, F, fixed, target, boundary_verts, forbidden):
     ef = _edge_faces(F)
     vf = defaultdict(set)
@@ -128,24 +144,17 @@ def _collapse(V, F, fixed, target, boundary_verts, forbidden):
             continue                          # link condition: collapsing would pinch the surface
         if any(tuple(sorted((keep, x))) in forbidden for x in (na | nb) - {keep}):
             continue                          # would duplicate an edge of the preserved mesh
-        pos = V[keep] if fixed[keep] or keep in boundary_verts else 0.5 * (V[a] + V[b])
-        ok = True
-        for f in (fa | fb) - shared:
-            tri = F[f].copy()
-            before = _cross(V[tri[1]] - V[tri[0]], V[tri[2]] - V[tri[0]])
-            P = V[tri].copy()
-            P[tri == gone] = pos
-            P[tri == keep] = pos
-            after = _cross(P[1] - P[0], P[2] - P[0])
-            if np.dot(before, after) <= 0 or _len(after) < 1e-12 * max(_len(before), 1e-30):
-                ok = False
-                break
-            for k in range(3):
-                if _len(P[k] - P[(k + 1) % 3]) > SPLIT * max(target[a], target[b]):   # or a split undoes it
-                    ok = False
-            if not ok:
-                break
-        if not ok:
+        ring = [F[f] for f in (fa | fb) - shared]
+        # The midpoint first, then either end: a needle's short edge often collapses only
+        # onto one of its ends without stretching a neighbour past the split length.
+        if fixed[keep] or keep in boundary_verts:
+            options = [V[keep]]
+        else:
+            options = [0.5 * (V[a] + V[b]), V[a].copy(), V[b].copy()]
+        limit = SPLIT * max(target[a], target[b])
+        limit = max(limit, max(_len(V[t[k]] - V[t[(k + 1) % 3]]) for t in ring for k in range(3)))
+        pos = next((o for o in options if _collapse_ok(V, ring, keep, gone, o, limit)), None)
+        if pos is None:
             continue
         for f in shared:
             alive[f] = False

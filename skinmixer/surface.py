@@ -169,13 +169,24 @@ def fuse(plan: Plan, progress=None) -> Surface:
     # separate armour) have no cut loop, so the junction must not be cut open near them.
     PV, PF = _preserved_soup(models, [k & (p.decided < 0) for k, p in zip(keep, pres)])
     SV, SF = MV, MF
-    if len(SF):
-        d2, _, _ = igl.point_mesh_squared_distance(SV, PV, PF) if len(PF) else (np.full(len(SV), np.inf), None, None)
-        SV, SF = J.trim(SV, SF, np.sqrt(d2) - TRIM * h)
+    if len(SF) and len(PF):
+        d2, I, _ = igl.point_mesh_squared_distance(SV, PV, PF)
+        # Only where the isosurface runs along a preserved surface facing the same way
+        # does it duplicate it; a part lying over another (a wing root along an arm) faces
+        # it and must stay, or the trim slits the junction open lengthwise.
+        vn = J.vertex_normals(SV, SF)
+        fn = J.face_normals(PV, PF)
+        facing = (vn * fn[I]).sum(axis=1) < 0
+        SV, SF = J.trim(SV, SF, np.where(facing, np.sqrt(d2) - 0.25 * h, np.sqrt(d2) - TRIM * h))
     timings["isosurface"] = time.perf_counter() - t
     # 5. Stitch, then remesh the junction with a graded sizing field and pair it into quads.
     t = time.perf_counter()
-    out = _stitch(plan, names, models, pres, keep, SV, SF, h)
+    # The junction: only components that reach a cut loop; then open holes for lone loops.
+    if len(SF):
+        anchors = [models[mi].mesh.positions[loop] for mi, loop in _cut_loops(models, pres, keep)]
+        SV, SF = J.keep_near(SV, SF, np.vstack(anchors) if anchors else np.zeros((0, 3)), 4 * h)
+    keep, SF, holes = _open_lone_loops(models, pres, keep, SV, SF, h)
+    out = _stitch(plan, names, models, pres, keep, SV, SF, h, holes)
     timings["stitch"] = time.perf_counter() - t
     t = time.perf_counter()
     _remesh_junction(out, MV, MF, h, progress)
@@ -341,11 +352,59 @@ def _preserved_soup(models, keep):
     return np.vstack(V), np.vstack(F).astype(np.int64)
 
 
-def _stitch(plan, names, models, pres, keep, SV, SF, h) -> Surface:
+def _cut_loops(models, pres, keep) -> list[tuple[int, np.ndarray]]:
+    """(model index, welded vertex ids in winding order) of every border loop of the
+    blended bodies' preserved faces that the fusion cut (input open borders excluded)."""
+    out = []
+    for mi, (m, p, k) in enumerate(zip(models, pres, keep)):
+        full_edges, counts = edge_counts(p.tris)
+        input_border = {tuple(e) for e in full_edges[counts == 1].tolist()}
+        for loop in border_loops(p.tris[k & (p.decided < 0)]):
+            edges = [tuple(sorted((int(loop[i]), int(loop[(i + 1) % len(loop)])))) for i in range(len(loop))]
+            if not all(e in input_border for e in edges):     # an input open border (sleeve, skirt) stays open
+                out.append((mi, loop))
+    return out
+
+
+def _open_lone_loops(models, pres, keep, SV, SF, h):
+    """Open a hole for every loop that has no partner, where the surface it faces allows.
+
+    A junction loop with no cut loop near it ends against a receiver that the attached
+    part only touches (a tail on a back): the receiver's faces under it are removed. A cut
+    loop with no junction loop faces a junction piece that ended short (a thin wing lost
+    between voxels): that piece's faces under it are removed. The stitch then pairs the
+    new holes like any other. Returns the new keep masks, junction faces and hole count.
+    """
+    cut = _cut_loops(models, pres, keep)
+    L_pts = [models[mi].mesh.positions[loop] for mi, loop in cut]
+    C_loops = border_loops(SF) if len(SF) else []
+    _, lone_l, lone_c = J.pair_loops(L_pts, [SV[c] for c in C_loops], h / 2, PAIR * h)
+    keep = [k.copy() for k in keep]
+    holes = 0
+    for j in lone_c:
+        best = None
+        for mi, (m, p) in enumerate(zip(models, pres)):
+            faces = np.nonzero(keep[mi] & (p.decided < 0))[0]
+            patch = J.shadow(m.mesh.positions, p.tris[faces], SV[C_loops[j]], 3 * h, h)
+            if patch.any():
+                d = float(np.linalg.norm(m.mesh.positions[p.tris[faces[patch]]].mean(axis=(0, 1)) - SV[C_loops[j]].mean(0)))
+                if best is None or d < best[0]:
+                    best = (d, mi, faces[patch])
+        if best is not None:
+            keep[best[1]][best[2]] = False
+            holes += 1
+    for i in lone_l:
+        patch = J.shadow(SV, SF, L_pts[i], PAIR * h, h)
+        if patch.any():
+            SF = SF[~patch]
+            holes += 1
+    return keep, SF, holes
+
+
+def _stitch(plan, names, models, pres, keep, SV, SF, h, holes=0) -> Surface:
     # Output vertices: every preserved face's vertices (source ids kept, UV copies included).
     pos, tris, fmodel, fsrc, vmodel, vsrc = [], [], [], [], [], []
     welded_to_out: list[dict] = []
-    L_loops, L_pts = [], []
     off = 0
     for mi, (m, p, k) in enumerate(zip(models, pres, keep)):
         used = np.unique(m.mesh.triangles[k])
@@ -361,21 +420,13 @@ def _stitch(plan, names, models, pres, keep, SV, SF, h) -> Surface:
         for v in used:
             w2o.setdefault(int(p.canon[v]), int(remap[v]))
         welded_to_out.append(w2o)
-        # Cut loops: border loops of the preserved faces (welded) that are not input borders.
-        full_edges, counts = edge_counts(p.tris)
-        input_border = {tuple(e) for e in full_edges[counts == 1].tolist()}
-        for loop in border_loops(p.tris[k & (p.decided < 0)]):
-            edges = [tuple(sorted((int(loop[i]), int(loop[(i + 1) % len(loop)])))) for i in range(len(loop))]
-            if all(e in input_border for e in edges):
-                continue                            # an input open border (sleeve, skirt): stays open
-            L_loops.append(np.array([w2o[int(v)] for v in loop]))
-            L_pts.append(m.mesh.positions[loop])
         off += len(used)
+    cut = _cut_loops(models, pres, keep)
+    L_loops = [np.array([welded_to_out[mi][int(v)] for v in loop]) for mi, loop in cut]
+    L_pts = [models[mi].mesh.positions[loop] for mi, loop in cut]
     P = np.vstack(pos) if pos else np.zeros((0, 3))
     base_faces = np.vstack(tris) if tris else np.zeros((0, 3), dtype=np.int64)
     # The junction surface: components near a cut loop only.
-    anchors = np.vstack(L_pts) if L_pts else np.zeros((0, 3))
-    SV, SF = J.keep_near(SV, SF, anchors, 4 * h) if len(SF) else (SV, SF)
     n_p = len(P)
     C_loops = [loop + n_p for loop in border_loops(SF)] if len(SF) else []
     allV = np.vstack([P, SV]) if len(SV) else P
@@ -412,7 +463,7 @@ def _stitch(plan, names, models, pres, keep, SV, SF, h) -> Surface:
     vs = np.concatenate(vsrc + [np.full(len(allV) - n_p, -1)])
     s = Surface(allV, T.astype(np.int64), names, fm, fs, vm.astype(np.int64), vs.astype(np.int64), None)
     s.stats.update({"loops_cut": len(L_loops), "loops_junction": len(C_loops), "loops_paired": len(pairs),
-                    "fallback_caps": caps, "fallback_flipped": flipped})
+                    "holes_opened": holes, "fallback_caps": caps, "fallback_flipped": flipped})
     if caps or flipped:
         log.warning("junction: %d loops capped with a fan, %d strips flipped (see the report)", caps, flipped)
     return s

@@ -3,7 +3,7 @@
 import numpy as np
 
 from skinmixer.field import grid
-from skinmixer.junction import fan, isosurface, loft, pair_loops, trim
+from skinmixer.junction import fan, isosurface, loft, pair_loops, shadow, trim
 from skinmixer.topology import border_loops, edge_counts
 
 
@@ -60,3 +60,29 @@ def test_pairing_and_fan():
     assert lone_l == [0]
     tri = fan(np.arange(5), 5)
     assert len(tri) == 5 and (tri[:, 2] == 5).all()
+
+
+def _sphere(h=0.1):
+    pts, dims, _ = grid(-np.ones(3) * 1.5, np.ones(3) * 1.5, h)
+    return isosurface(np.linalg.norm(pts, axis=1) - 1.0, pts, dims)
+
+
+def test_shadow_opens_a_disk_under_a_loop():
+    V, F = _sphere()
+    loop = _circle(16, 1.15, r=0.3)              # a tube end hovering over the north pole
+    patch = shadow(V, F, loop, reach=0.3, margin=0.05)
+    assert patch.any()
+    centroids = V[F[patch]].mean(axis=1)
+    assert (centroids[:, 2] > 0.85).all()          # the near side only, never the south pole
+    rest = F[~patch]
+    assert len(border_loops(rest)) == 1            # exactly one new hole, as wide as the loop
+    r = np.linalg.norm(V[border_loops(rest)[0]][:, :2], axis=1)
+    assert 0.2 < r.mean() < 0.45
+
+
+def test_shadow_refuses_what_it_cannot_open_cleanly():
+    V, F = _sphere()
+    assert not shadow(V, F, _circle(16, 2.0, r=0.3), reach=0.3, margin=0.05).any()    # out of reach
+    # A hole already there under the loop: the new one would merge with it.
+    holed = F[~(V[F][:, :, 2] > 0.95).all(axis=1)]
+    assert not shadow(V, holed, _circle(16, 1.15, r=0.3), reach=0.3, margin=0.05).any()

@@ -32,6 +32,9 @@ MIXES = {
     "remove": ({"man": "cesium_man.glb"}, [{"op": "remove", "target": "man:leg_joint_L_1"}], ASSETS),
     "sample_centaur": ({"horse": {"path": "quadruped.glb", "scale": 1.6}, "human": "humanoid.glb"},
                        [{"op": "replace", "target": "horse:neck_01", "source": "human:spine_01"}], SAMPLES),
+    # An attach whose part only touches the receiver: the receiver is opened under it.
+    "sample_tail": ({"human": "humanoid.glb", "dog": "quadruped.glb"},
+                    [{"op": "attach", "target": "human:pelvis", "source": "dog:tail_01"}], SAMPLES),
     "robot_arm": ({"human": "mannequiny.glb", "robot": {"path": "robot_expressive.glb", "scale": "auto"}},
                   [{"op": "replace", "target": "human:upperarm.r", "source": "robot:UpperArm.R"}], ASSETS),
 }
@@ -39,7 +42,7 @@ MIXES = {
 # the piece at the seam is separate in the input (mannequiny's torso, robot_expressive's
 # rigid arm) it is kept whole beside the junction rather than cut.
 JOINED = {"tail": ["fox", "man"], "remove": ["man"], "sample_centaur": ["horse", "human"], "arm_swap": ["human", "man"],
-          "composite": ["human", "man"], "centaur": ["fox"], "robot_arm": ["human"]}
+          "composite": ["human", "man"], "centaur": ["fox"], "robot_arm": ["human"], "sample_tail": ["dog", "human"]}
 
 
 @pytest.fixture(scope="module", params=sorted(MIXES))
