@@ -29,6 +29,7 @@ AGREE = 0.25            # a preserved face lies within 0.25 h of the blended sur
 TRIM = 1.5              # the isosurface is cut 1.5 h away from the preserved faces
 PAIR = 5.0              # loops further apart than 5 h are not partners
 BAND = 8.0              # grid distances are exact within 8 h of each surface
+STUB = 0.05             # a preserved piece under 5 % of its component's largest piece is dropped
 REACH = 6.0             # with 3+ models, a pair within 6 h blends (see field.blend)
 
 
@@ -339,8 +340,25 @@ def _preserved(m, p: ModelPresence, fields, union, linked, region, h) -> np.ndar
         d = np.abs(blend(sample(fields, q), union, REACH * h, linked)).reshape(7, -1).max(axis=0)
         ok[idx] = d <= AGREE * h
         near[idx] = d <= 1.0 * h
-    sel = open_close(ok, p.tris, len(p.canon), near)
-    return (sel & cand) | whole
+    sel = open_close(ok, p.tris, len(p.canon), near) & cand
+    return _drop_stubs(sel, p) | whole
+
+
+def _drop_stubs(sel: np.ndarray, p: ModelPresence) -> np.ndarray:
+    """Drop the small pieces a cut leaves behind: a fin tip whose root was blended away
+    would float beside the junction. Pieces of the selection under STUB x the largest
+    piece's face count go; separate input components are not pieces of one another."""
+    if not sel.any():
+        return sel
+    comp = face_components(p.tris[sel], len(p.canon))
+    idx = np.nonzero(sel)[0]
+    out = sel.copy()
+    for c in np.unique(p.component[idx]):          # per input component
+        in_c = p.component[idx] == c
+        sizes = np.bincount(comp[in_c])
+        small = sizes < STUB * sizes.max()
+        out[idx[in_c][small[comp[in_c]]]] = False
+    return out
 
 
 def _preserved_soup(models, keep):
@@ -493,9 +511,13 @@ def mesh_stats(s: Surface, models, pres, h) -> dict:
         # An input border loop survives when every one of its edges is on a preserved face.
         kept = p.tris[s.face_source[s.face_model == mi]]
         kept_edges = {tuple(e) for e in np.sort(kept[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1).tolist()}
+        in_edges = {tuple(e) for e in e_in.tolist()}
         for loop in loops:
-            ring = np.sort(np.stack([loop, np.roll(loop, -1)], axis=1), axis=1)
-            surviving += all(tuple(e) in kept_edges for e in ring.tolist())
+            # An open chain (non-manifold input) or a one-vertex pinch has closing "edges"
+            # that are no edges: only its real edges must all be kept.
+            ring = [tuple(e) for e in np.sort(np.stack([loop, np.roll(loop, -1)], axis=1), axis=1).tolist()]
+            real = [e for e in ring if e in in_edges]
+            surviving += all(e in kept_edges for e in real) if real else bool(set(loop.tolist()) & set(kept.ravel().tolist()))
     out_border = edges[counts == 1]
     new_border = sum(1 for a, b in out_border.tolist() if _pos_key(s.positions[a], s.positions[b]) not in input_border)
     comp = face_components(T, len(s.positions))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import shutil
@@ -50,6 +51,14 @@ REAL_MIXES = {
                   [{"op": "replace", "target": "fox:b_Neck_04", "source": "human:spine_01"},
                    {"op": "replace", "target": "human:upperarm.l", "source": "man:Skeleton_arm_joint_L__4_"}]),
 }
+
+
+@functools.lru_cache(maxsize=None)
+def mixed(name: str):
+    """``skinmixer.mix`` of one of REAL_MIXES (every clip), computed once per session and
+    shared by the tests that only read it."""
+    from skinmixer.pipeline import mix
+    return mix(real_mix(name))
 
 
 def real_mix(name: str) -> dict:

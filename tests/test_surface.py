@@ -35,6 +35,9 @@ MIXES = {
     # An attach whose part only touches the receiver: the receiver is opened under it.
     "sample_tail": ({"human": "humanoid.glb", "dog": "quadruped.glb"},
                     [{"op": "attach", "target": "human:pelvis", "source": "dog:tail_01"}], SAMPLES),
+    # Thin fins whose roots blend away: their tips must not float beside the junction.
+    "mermaid": ({"fish": {"path": "dolphin.glb", "pose": {"body": [-90, 0, 0]}}, "human": "humanoid.glb"},
+                [{"op": "replace", "target": "fish:head", "source": "human:spine_01"}], SAMPLES),
     "robot_arm": ({"human": "mannequiny.glb", "robot": {"path": "robot_expressive.glb", "scale": "auto"}},
                   [{"op": "replace", "target": "human:upperarm.r", "source": "robot:UpperArm.R"}], ASSETS),
 }
@@ -42,7 +45,8 @@ MIXES = {
 # the piece at the seam is separate in the input (mannequiny's torso, robot_expressive's
 # rigid arm) it is kept whole beside the junction rather than cut.
 JOINED = {"tail": ["fox", "man"], "remove": ["man"], "sample_centaur": ["horse", "human"], "arm_swap": ["human", "man"],
-          "composite": ["human", "man"], "centaur": ["fox"], "robot_arm": ["human"], "sample_tail": ["dog", "human"]}
+          "composite": ["human", "man"], "centaur": ["fox"], "robot_arm": ["human"], "sample_tail": ["dog", "human"],
+          "mermaid": ["fish", "human"]}
 
 
 @pytest.fixture(scope="module", params=sorted(MIXES))
@@ -58,6 +62,7 @@ def test_seam_is_closed_and_manifold(mixed):
     assert st["open_seam_edges"] == 0
     assert st["non_manifold_edges_added"] == 0
     assert st["new_border_edges"] == 0                    # no new hole anywhere
+    assert st["boundary_loops_out"] == st["boundary_loops_surviving"]   # only the input's open loops
     assert st["junction_faces"] > 0 and st["preserved_faces"] > 0
     # Orientation: no directed half-edge twice (the junction agrees with the preserved faces).
     from skinmixer.topology import weld_by_position

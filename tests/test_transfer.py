@@ -3,14 +3,14 @@
 import numpy as np
 import pytest
 
-from conftest import ASSETS, REAL_MIXES, ROOT, asset, real_mix
+from conftest import ASSETS, REAL_MIXES, ROOT, asset, mixed
 from skinmixer.pipeline import mix
 from skinmixer.skinning import pose
 
 SAMPLES = ROOT / "sample_assets"
 @pytest.fixture(scope="module", params=sorted(REAL_MIXES))
 def result(request):
-    return mix(real_mix(request.param))
+    return mixed(request.param)
 
 
 def test_weights_are_valid(result):
