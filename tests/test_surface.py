@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from conftest import ASSETS, ROOT, asset
+from conftest import ASSETS, REAL_MIXES, ROOT, asset
 from skinmixer.plan import make_plan
 from skinmixer.recipe import parse_recipe
 from skinmixer.surface import fuse
@@ -20,15 +20,7 @@ def _mix(models, actions, base=ASSETS):
 
 
 MIXES = {
-    "centaur": ({"fox": {"path": "fox.glb", "scale": 0.01}, "human": "mannequiny.glb"},
-                [{"op": "replace", "target": "fox:b_Neck_04", "source": "human:spine_01"}], ASSETS),
-    "tail": ({"man": "cesium_man.glb", "fox": {"path": "fox.glb", "scale": 0.01}},
-             [{"op": "attach", "target": "man:Skeleton_torso_joint_1", "source": "fox:b_Tail01_012"}], ASSETS),
-    "arm_swap": ({"human": "mannequiny.glb", "man": "cesium_man.glb"},
-                 [{"op": "replace", "target": "human:upperarm.l", "source": "man:Skeleton_arm_joint_L__4_"}], ASSETS),
-    "composite": ({"fox": {"path": "fox.glb", "scale": 0.01}, "human": "mannequiny.glb", "man": "cesium_man.glb"},
-                  [{"op": "replace", "target": "fox:b_Neck_04", "source": "human:spine_01"},
-                   {"op": "replace", "target": "human:upperarm.l", "source": "man:Skeleton_arm_joint_L__4_"}], ASSETS),
+    **{name: (models, actions, ASSETS) for name, (models, actions) in REAL_MIXES.items()},
     "remove": ({"man": "cesium_man.glb"}, [{"op": "remove", "target": "man:leg_joint_L_1"}], ASSETS),
     "sample_centaur": ({"horse": {"path": "quadruped.glb", "scale": 1.6}, "human": "humanoid.glb"},
                        [{"op": "replace", "target": "horse:neck_01", "source": "human:spine_01"}], SAMPLES),
