@@ -226,7 +226,8 @@ def shadow(V: np.ndarray, F: np.ndarray, loop: np.ndarray, reach: float, margin:
 
     A face is under the loop when its centroid, projected on the loop's plane, lies inside
     the loop (or within ``margin`` of it: a thin part's loop is narrower than the faces) and
-    within ``reach`` of the plane. Of those, the edge-connected patch nearest the plane is
+    within ``reach`` of the plane; only the nearest sheet counts (within 2 ``margin`` of
+    the nearest face's depth). Of those, the edge-connected patch nearest the plane is
     taken, notches filled; it must be a disk (one border loop, Euler characteristic 1) or
     nothing is returned.
 
@@ -263,6 +264,9 @@ def shadow(V: np.ndarray, F: np.ndarray, loop: np.ndarray, reach: float, margin:
     idx = idx[under]
     if not len(idx):
         return none
+    # Only the sheet nearest the loop: a small piece under it must not go whole.
+    depth = np.abs(G[idx] @ normal)
+    idx = idx[depth <= depth.min() + 2 * margin]
     # Edge-connected patches of the faces under the loop; the nearest to its plane wins.
     sub = F[idx]
     e = np.sort(sub[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)

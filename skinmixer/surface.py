@@ -389,7 +389,7 @@ def _open_lone_loops(models, pres, keep, SV, SF, h):
 
     A junction loop with no cut loop near it ends against a receiver that the attached
     part only touches (a tail on a back): the receiver's faces under it are removed. A cut
-    loop with no junction loop faces a junction piece that ended short (a thin wing lost
+    loop with no junction loop faces a junction piece that ended short (a thin part lost
     between voxels): that piece's faces under it are removed. The stitch then pairs the
     new holes like any other. Returns the new keep masks, junction faces and hole count.
     """
