@@ -152,7 +152,7 @@ def _collapse(V, F, fixed, target, boundary_verts, forbidden):
         else:
             options = [0.5 * (V[a] + V[b]), V[a].copy(), V[b].copy()]
         limit = SPLIT * max(target[a], target[b])
-        limit = max(limit, max(_len(V[t[k]] - V[t[(k + 1) % 3]]) for t in ring for k in range(3)))
+        limit = max([limit] + [_len(V[t[k]] - V[t[(k + 1) % 3]]) for t in ring for k in range(3)])
         pos = next((o for o in options if _collapse_ok(V, ring, keep, gone, o, limit)), None)
         if pos is None:
             continue
