@@ -152,8 +152,9 @@ def pair_loops(L: list[np.ndarray], C: list[np.ndarray], step: float, max_distan
     return pairs, [i for i in range(len(L)) if i not in used_l], [j for j in range(len(C)) if j not in used_c]
 
 
-def _area(a, b, c):
-    return 0.5 * np.linalg.norm(np.cross(b - a, c - a))
+def _areas(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Areas of triangles (a, b, c), broadcasting over leading axes."""
+    return 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=-1)
 
 
 def loft(L: np.ndarray, C: np.ndarray, PL: np.ndarray, PC: np.ndarray) -> np.ndarray:
@@ -171,29 +172,39 @@ def loft(L: np.ndarray, C: np.ndarray, PL: np.ndarray, PC: np.ndarray) -> np.nda
     """
     n, m = len(L), len(C)
     j0 = int(cKDTree(PC).query(PL[0])[1])
-    cw = [(j0 - k) % m for k in range(m + 1)]          # C walked backwards
+    cw = np.array([(j0 - k) % m for k in range(m + 1)])          # C walked backwards
+    # Every step's triangle area, computed at once: advancing on L (i-1 -> i) at C's k, or
+    # on C (k-1 -> k) at L's i.
+    Li = PL[np.arange(n + 1) % n]
+    step_l = np.full((n + 1, m + 1), np.inf)
+    step_l[1:] = _areas(Li[1:, None], PL[np.arange(n)][:, None], PC[cw][None, :])
+    step_c = np.full((n + 1, m + 1), np.inf)
+    step_c[:, 1:] = _areas(PC[cw[:-1]][None, :], PC[cw[1:]][None, :], Li[:, None])
     INF = np.inf
-    cost = np.full((n + 1, m + 1), INF)
-    move = np.zeros((n + 1, m + 1), dtype=np.int8)
-    cost[0, 0] = 0.0
+    cl = [[INF] * (m + 1) for _ in range(n + 1)]       # least area so far (plain lists: fast loop)
+    move = [[0] * (m + 1) for _ in range(n + 1)]
+    cl[0][0] = 0.0
+    sl, sc = step_l.tolist(), step_c.tolist()
     for i in range(n + 1):
+        row, prev = cl[i], cl[i - 1] if i else None
         for k in range(m + 1):
             if i == 0 and k == 0:
                 continue
             best, mv = INF, 0
-            if i > 0 and cost[i - 1, k] < INF:
-                c = cost[i - 1, k] + _area(PL[i % n], PL[i - 1], PC[cw[k]])
+            if i > 0 and prev[k] < INF:
+                c = prev[k] + sl[i][k]
                 if c < best:
                     best, mv = c, 1
-            if k > 0 and cost[i, k - 1] < INF:
-                c = cost[i, k - 1] + _area(PC[cw[k - 1]], PC[cw[k]], PL[i % n])
+            if k > 0 and row[k - 1] < INF:
+                c = row[k - 1] + sc[i][k]
                 if c < best:
                     best, mv = c, 2
-            cost[i, k], move[i, k] = best, mv
+            row[k] = best
+            move[i][k] = mv
     tris = []
     i, k = n, m
     while i > 0 or k > 0:
-        if move[i, k] == 1:
+        if move[i][k] == 1:
             tris.append([L[i % n], L[i - 1], C[cw[k]]])
             i -= 1
         else:

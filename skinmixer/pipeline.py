@@ -16,7 +16,7 @@ from .model import Mesh, Model
 from .plan import load_models, make_plan
 from .recipe import Recipe, load_recipe, parse_recipe
 from .report import mesh_metrics, weight_metrics
-from .skinning import global_transforms, local_poses, pose
+from .skinning import global_transforms, local_poses, poses
 from .surface import fuse
 from .surface import preview as surface_preview
 from .transfer import transfer
@@ -135,9 +135,10 @@ def _animation_report(plan, surf, model: Model) -> list[dict]:
         verts = verts[ok.all(axis=1)]
         err = 0.0
         if len(verts):
-            for tt in times[:: max(1, len(times) // 6)]:
-                a = pose(model, clip, float(tt))[verts]
-                b = pose(src, sclip, float(tt))[surf.vertex_source[verts]]
+            sampled = times[:: max(1, len(times) // 6)]
+            A = poses(model, clip, sampled, vertices=verts)
+            B = poses(src, sclip, sampled, vertices=surf.vertex_source[verts])
+            for a, b in zip(A, B):
                 # Compare in the frame of the part's top joint: remove each side's rigid offset.
                 a_c, b_c = a - a.mean(0), b - b.mean(0)
                 u, _, vt = np.linalg.svd(b_c.T @ a_c)

@@ -169,23 +169,36 @@ def morph_weights(model: Model, clip: Clip | None, time: float) -> np.ndarray:
     return w
 
 
-def pose(model: Model, clip: Clip | str | None = None, time: float = 0.0, method: str = "lbs") -> np.ndarray:
-    """Posed vertex positions (V, 3) of ``model`` at ``time`` of ``clip``.
+def poses(model: Model, clip: Clip | str | None, times, method: str = "lbs", vertices=None) -> np.ndarray:
+    """Posed positions (N, V', 3) of ``model`` at every one of ``times`` (N,).
 
-    ``clip`` None poses the rest pose (the skeleton's rest TRS). Morph targets are
-    applied in bind space before skinning. ``method`` is ``"lbs"`` or ``"dqs"``.
+    The clip is sampled once for all times (one call per track, not per track and time);
+    ``vertices`` (V',) restricts the output to those vertices. ``clip`` None poses the rest
+    pose. Morph targets are applied in bind space before skinning; ``method`` is ``"lbs"``
+    or ``"dqs"``.
     """
+    if method not in ("lbs", "dqs"):
+        raise ValueError(f"unknown skinning method {method!r} (lbs or dqs)")
     if isinstance(clip, str):
         clip = model.clip(clip)
-    T, R, S = local_poses(model.skeleton, clip, [time])
-    M = skinning_matrices(model.skeleton, global_transforms(model.skeleton, T, R, S)[0])
-    p = model.mesh.positions
-    if model.mesh.morph_targets:
-        w = morph_weights(model, clip, time)
-        if np.any(w):
-            p = p + np.einsum("m,mvi->vi", w, np.stack([t.positions for t in model.mesh.morph_targets]))
-    if method == "lbs":
-        return lbs(p, model.skin, M)
-    if method == "dqs":
-        return dqs(p, model.skin, M)
-    raise ValueError(f"unknown skinning method {method!r} (lbs or dqs)")
+    t = np.atleast_1d(np.asarray(times, dtype=np.float64))
+    T, R, S = local_poses(model.skeleton, clip, t)
+    M = skinning_matrices(model.skeleton, global_transforms(model.skeleton, T, R, S))
+    idx = np.arange(model.mesh.n_vertices) if vertices is None else np.asarray(vertices)
+    skin = Skin(model.skin.joints[idx], model.skin.weights[idx])
+    base = model.mesh.positions[idx]
+    targets = np.stack([mt.positions[idx] for mt in model.mesh.morph_targets]) if model.mesh.morph_targets else None
+    out = np.empty((t.size, len(idx), 3))
+    for k in range(t.size):
+        p = base
+        if targets is not None:
+            w = morph_weights(model, clip, float(t[k]))
+            if np.any(w):
+                p = p + np.einsum("m,mvi->vi", w, targets)
+        out[k] = lbs(p, skin, M[k]) if method == "lbs" else dqs(p, skin, M[k])
+    return out
+
+
+def pose(model: Model, clip: Clip | str | None = None, time: float = 0.0, method: str = "lbs") -> np.ndarray:
+    """Posed vertex positions (V, 3) of ``model`` at ``time`` of ``clip`` (see :func:`poses`)."""
+    return poses(model, clip, [time], method)[0]

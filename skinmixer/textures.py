@@ -55,7 +55,10 @@ class BaseColor:
             tex = self.model.materials.textures[tex_index]
             data = self.model.materials.images[tex["source"]].data
             with Image.open(io.BytesIO(data)) as im:
-                img = srgb_to_linear(np.asarray(im.convert("RGBA"), dtype=np.float64) / 255.0)
+                rgba = np.asarray(im.convert("RGBA"))
+                # Colour through the sRGB curve by a 256-entry table; alpha is linear.
+                lut = srgb_to_linear(np.arange(256) / 255.0).astype(np.float32)
+                img = np.concatenate([lut[rgba[..., :3]], (rgba[..., 3:] / np.float32(255.0))], axis=-1)
         except Exception:     # an undecodable or missing image: the factor alone
             img = None
         self._images[tex_index] = img

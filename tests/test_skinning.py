@@ -6,7 +6,7 @@ import pytest
 from conftest import asset
 from skinmixer.gltf import read
 from skinmixer.model import Skin, Track
-from skinmixer.skinning import dqs, global_transforms, lbs, local_poses, pose, sample_track, skinning_matrices
+from skinmixer.skinning import dqs, global_transforms, lbs, local_poses, pose, poses, sample_track, skinning_matrices
 from skinmixer.transforms import trs_to_matrix
 
 
@@ -72,3 +72,17 @@ def test_forward_kinematics_matches_naive():
             k = m.skeleton.parents[k]
         assert np.allclose(G[j], naive)
     assert skinning_matrices(m.skeleton, G).shape == (m.skeleton.n_joints, 4, 4)
+
+
+@pytest.mark.parametrize("method", ["lbs", "dqs"])
+def test_poses_at_many_times_equal_one_pose_at_a_time(method):
+    m = read(asset("cesium_man"))
+    clip = m.clips[0]
+    times = np.linspace(0, clip.duration, 5)
+    verts = np.arange(0, m.mesh.n_vertices, 7)
+    many = poses(m, clip, times, method, vertices=verts)
+    assert many.shape == (5, len(verts), 3)
+    for k, t in enumerate(times):
+        assert np.allclose(many[k], pose(m, clip, float(t), method)[verts], atol=1e-12)
+    with pytest.raises(ValueError):
+        poses(m, clip, times, "bogus")
