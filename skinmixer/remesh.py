@@ -84,20 +84,28 @@ def _split(V, F, fixed, target, boundary_edges):
     return V, F, fixed, target, len(newV)
 
 
-def _collapse_ok(V, ring, keep, gone, pos, limit) -> bool:
-    """Whether moving ``keep`` and ``gone`` to ``pos`` keeps every ring triangle's
-    orientation and leaves no edge longer than ``limit`` (or a split would undo it)."""
-    for tri in ring:
-        before = _cross(V[tri[1]] - V[tri[0]], V[tri[2]] - V[tri[0]])
-        P = V[tri].copy()
-        P[tri == gone] = pos
-        P[tri == keep] = pos
-        after = _cross(P[1] - P[0], P[2] - P[0])
-        if np.dot(before, after) <= 0 or _len(after) < 1e-12 * max(_len(before), 1e-30):
-            return False
-        if any(_len(P[k] - P[(k + 1) % 3]) > limit for k in range(3)):
-            return False
-    return True
+def _collapse_position(V, ring, keep, gone, options, limit):
+    """The first of ``options`` (positions for the merged vertex) that keeps every ring
+    triangle's orientation and leaves no edge longer than ``limit`` or than the ring's
+    longest edge already is (or a split would undo it); None if there is none.
+
+    ``ring`` (k, 3) are the triangles around the edge other than the two it removes.
+    """
+    R = np.asarray(ring)
+    P = V[R]                                              # (k, 3, 3)
+    before = np.cross(P[:, 1] - P[:, 0], P[:, 2] - P[:, 0])
+    small = 1e-12 * np.maximum(np.linalg.norm(before, axis=1), 1e-30)
+    limit = max(limit, float(np.linalg.norm(P - np.roll(P, -1, axis=1), axis=2).max()))
+    moved = ((R == keep) | (R == gone))[..., None]
+    for pos in options:
+        Q = np.where(moved, pos, P)
+        after = np.cross(Q[:, 1] - Q[:, 0], Q[:, 2] - Q[:, 0])
+        if ((before * after).sum(axis=1) <= 0).any() or (np.linalg.norm(after, axis=1) < small).any():
+            continue
+        if (np.linalg.norm(Q - np.roll(Q, -1, axis=1), axis=2) > limit).any():
+            continue
+        return pos
+    return None
 
 
 def _collapse(V, F, fixed, target, boundary_verts, forbidden):
@@ -151,9 +159,7 @@ def _collapse(V, F, fixed, target, boundary_verts, forbidden):
             options = [V[keep]]
         else:
             options = [0.5 * (V[a] + V[b]), V[a].copy(), V[b].copy()]
-        limit = SPLIT * max(target[a], target[b])
-        limit = max([limit] + [_len(V[t[k]] - V[t[(k + 1) % 3]]) for t in ring for k in range(3)])
-        pos = next((o for o in options if _collapse_ok(V, ring, keep, gone, o, limit)), None)
+        pos = _collapse_position(V, ring, keep, gone, options, SPLIT * max(target[a], target[b])) if ring else options[0]
         if pos is None:
             continue
         for f in shared:
