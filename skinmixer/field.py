@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import igl
 import numpy as np
+from scipy.spatial import cKDTree
 
 FULL, NONE = 0.999, 0.001
 
@@ -78,7 +79,6 @@ def sample(fields: list[ModelField], Q: np.ndarray, band: float | None = None) -
     number's sign and the presence of the nearest vertex - all a blend needs away from
     its zero set.
     """
-    from scipy.spatial import cKDTree
 
     M, n = len(fields), len(Q)
     dist = np.full((M, n), np.inf)
@@ -107,7 +107,7 @@ def sample(fields: list[ModelField], Q: np.ndarray, band: float | None = None) -
             w = igl.fast_winding_number(f.V, f.F, Q[far])
             dist[i, far] = np.where(w > 0.5, -band, band)
             used = np.unique(f.F)
-            _, k = cKDTree(f.V[used]).query(Q[far])
+            _, k = cKDTree(f.V[used]).query(Q[far], workers=-1)
             pres[i, far] = f.presence[used[k]]
     return Samples(dist, pres, face, bary)
 
