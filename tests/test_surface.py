@@ -30,6 +30,11 @@ MIXES = {
     # Thin fins whose roots blend away: their tips must not float beside the junction.
     "mermaid": ({"fish": {"path": "dolphin.glb", "pose": {"body": [-90, 0, 0]}}, "human": "humanoid.glb"},
                 [{"op": "replace", "target": "fish:head", "source": "human:spine_01"}], SAMPLES),
+    # Thin wings from the back: both must join the body.
+    "winged": ({"human": "humanoid.glb",
+                "bird": {"path": "bird.glb", "pose": {"wing_01.l": [0, 30, 35], "wing_01.r": [0, -30, -35]}}},
+               [{"op": "attach", "target": "human:spine_03", "source": "bird:wing_01.l", "include_parent": True},
+                {"op": "attach", "target": "human:spine_03", "source": "bird:wing_01.r", "include_parent": True}], SAMPLES),
     "robot_arm": ({"human": "mannequiny.glb", "robot": {"path": "robot_expressive.glb", "scale": "auto"}},
                   [{"op": "replace", "target": "human:upperarm.r", "source": "robot:UpperArm.R"}], ASSETS),
 }
@@ -38,7 +43,7 @@ MIXES = {
 # rigid arm) it is kept whole beside the junction rather than cut.
 JOINED = {"tail": ["fox", "man"], "remove": ["man"], "sample_centaur": ["horse", "human"], "arm_swap": ["human", "man"],
           "composite": ["human", "man"], "centaur": ["fox"], "robot_arm": ["human"], "sample_tail": ["dog", "human"],
-          "mermaid": ["fish", "human"]}
+          "mermaid": ["fish", "human"], "winged": ["bird", "human"]}
 
 
 @pytest.fixture(scope="module", params=sorted(MIXES))

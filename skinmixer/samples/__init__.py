@@ -27,7 +27,10 @@ RECIPES = {
     },
     "winged_humanoid": {
         "name": "winged_humanoid",
-        "models": {"human": {"path": "humanoid.glb"}, "bird": {"path": "bird.glb"}},
+        # The wings swept 30 degrees back and raised 35, so that they leave the back instead
+        # of lying along the arms.
+        "models": {"human": {"path": "humanoid.glb"},
+                   "bird": {"path": "bird.glb", "pose": {"wing_01.l": [0, 30, 35], "wing_01.r": [0, -30, -35]}}},
         "actions": [
             {"op": "attach", "target": "human:spine_03", "source": "bird:wing_01.l", "include_parent": True},
             {"op": "attach", "target": "human:spine_03", "source": "bird:wing_01.r", "include_parent": True},
