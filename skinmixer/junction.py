@@ -19,6 +19,8 @@ from __future__ import annotations
 
 import igl
 import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from .topology import border_loops, edge_counts, face_components
@@ -277,18 +279,15 @@ def shadow(V: np.ndarray, F: np.ndarray, loop: np.ndarray, reach: float, margin:
         return none
     # Only the sheet nearest the loop: a small piece under it must not go whole.
     depth = np.abs(G[idx] @ normal)
-    idx = idx[depth <= depth.min() + 2 * margin]
+    nearest = depth <= depth.min() + 2 * margin
+    idx, depth = idx[nearest], depth[nearest]
     # Edge-connected patches of the faces under the loop; the nearest to its plane wins.
-    sub = F[idx]
-    e = np.sort(sub[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+    e = np.sort(F[idx][:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
     _, inv = np.unique(e, axis=0, return_inverse=True)
     inv = inv.reshape(-1)
-    owner = np.repeat(np.arange(len(idx)), 3)
-    import scipy.sparse as sp
-    from scipy.sparse.csgraph import connected_components
-    inc = sp.coo_matrix((np.ones(len(inv)), (owner, inv)), shape=(len(idx), inv.max() + 1)).tocsr()
+    inc = sp.coo_matrix((np.ones(len(inv)), (np.repeat(np.arange(len(idx)), 3), inv)),
+                        shape=(len(idx), inv.max() + 1)).tocsr()
     _, lab = connected_components(inc @ inc.T, directed=False)
-    depth = np.abs(G[idx] @ normal)
     best = min(np.unique(lab), key=lambda k: (depth[lab == k].mean(), k))
     patch = none.copy()
     patch[idx[lab == best]] = True
@@ -310,8 +309,7 @@ def shadow(V: np.ndarray, F: np.ndarray, loop: np.ndarray, reach: float, margin:
         return none
     # The hole must not touch a border the surface already has (it would merge with it).
     full_edges, full_counts = edge_counts(F)
-    if np.isin(edges[counts == 1], full_edges[full_counts == 1]).all(axis=1).any() or \
-            np.isin(np.unique(edges[counts == 1]), full_edges[full_counts == 1]).any():
+    if np.isin(edges[counts == 1], full_edges[full_counts == 1]).any():
         return none
     return patch
 
