@@ -183,10 +183,11 @@ def fuse(plan: Plan, progress=None) -> Surface:
     # 5. Stitch, then remesh the junction with a graded sizing field and pair it into quads.
     t = time.perf_counter()
     # The junction: only components that reach a cut loop; then open holes for lone loops.
+    cut = _cut_loops(models, pres, keep)
     if len(SF):
-        anchors = [models[mi].mesh.positions[loop] for mi, loop in _cut_loops(models, pres, keep)]
+        anchors = [models[mi].mesh.positions[loop] for mi, loop in cut]
         SV, SF = J.keep_near(SV, SF, np.vstack(anchors) if anchors else np.zeros((0, 3)), 4 * h)
-    keep, SF, holes = _open_lone_loops(models, pres, keep, SV, SF, h)
+    keep, SF, holes = _open_lone_loops(models, pres, keep, cut, SV, SF, h)
     out = _stitch(plan, names, models, pres, keep, SV, SF, h, holes)
     timings["stitch"] = time.perf_counter() - t
     t = time.perf_counter()
@@ -384,16 +385,16 @@ def _cut_loops(models, pres, keep) -> list[tuple[int, np.ndarray]]:
     return out
 
 
-def _open_lone_loops(models, pres, keep, SV, SF, h):
+def _open_lone_loops(models, pres, keep, cut, SV, SF, h):
     """Open a hole for every loop that has no partner, where the surface it faces allows.
 
     A junction loop with no cut loop near it ends against a receiver that the attached
     part only touches (a tail on a back): the receiver's faces under it are removed. A cut
     loop with no junction loop faces a junction piece that ended short (a thin part lost
     between voxels): that piece's faces under it are removed. The stitch then pairs the
-    new holes like any other. Returns the new keep masks, junction faces and hole count.
+    new holes like any other. ``cut`` is :func:`_cut_loops` of ``keep``. Returns the new
+    keep masks, junction faces and hole count.
     """
-    cut = _cut_loops(models, pres, keep)
     L_pts = [models[mi].mesh.positions[loop] for mi, loop in cut]
     C_loops = border_loops(SF) if len(SF) else []
     _, lone_l, lone_c = J.pair_loops(L_pts, [SV[c] for c in C_loops], h / 2, PAIR * h)
@@ -444,7 +445,6 @@ def _stitch(plan, names, models, pres, keep, SV, SF, h, holes=0) -> Surface:
     L_pts = [models[mi].mesh.positions[loop] for mi, loop in cut]
     P = np.vstack(pos) if pos else np.zeros((0, 3))
     base_faces = np.vstack(tris) if tris else np.zeros((0, 3), dtype=np.int64)
-    # The junction surface: components near a cut loop only.
     n_p = len(P)
     C_loops = [loop + n_p for loop in border_loops(SF)] if len(SF) else []
     allV = np.vstack([P, SV]) if len(SV) else P
