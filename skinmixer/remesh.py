@@ -302,6 +302,58 @@ def remesh(V: np.ndarray, F: np.ndarray, fixed: np.ndarray, target, project=None
     return V[used], F2.reshape(-1, 3), target[used], {"used": used, **counts}
 
 
+def unfold(V: np.ndarray, F: np.ndarray, free: np.ndarray, max_dihedral: float = 120.0,
+           iterations: int = 20) -> np.ndarray:
+    """Smooth away fold-overs: while two faces sharing an edge bend by more than
+    ``max_dihedral`` degrees (a junction face folded back over its neighbour), move the
+    free vertices of those faces halfway to the mean of their neighbours.
+
+    Parameters
+    ----------
+    V : (n, 3); F : (m, 3) the whole mesh (edges are matched after welding by position)
+    free : (n,) bool vertices that may move (junction vertices; preserved ones never do)
+
+    Returns
+    -------
+    (n, 3) positions.
+    """
+    from .topology import weld_by_position
+
+    V = V.copy()
+    W = weld_by_position(V)[F]
+    e = np.sort(W[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+    f = np.repeat(np.arange(len(F)), 3)
+    order = np.lexsort((e[:, 1], e[:, 0]))
+    e, f = e[order], f[order]
+    same = (e[1:] == e[:-1]).all(axis=1)
+    fa, fb = f[:-1][same], f[1:][same]
+    touches = free[F[fa]].any(axis=1) | free[F[fb]].any(axis=1)
+    fa, fb = fa[touches], fb[touches]
+    if not len(fa):
+        return V
+    und = F[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
+    und = np.vstack([und, und[:, ::-1]])
+    deg = np.bincount(und[:, 0], minlength=len(V))[:, None]
+    limit = np.cos(np.radians(max_dihedral))
+    for _ in range(iterations):
+        n = _normals(V, F)
+        n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-30)
+        bad = (n[fa] * n[fb]).sum(axis=1) < limit
+        if not bad.any():
+            break
+        move = np.zeros(len(V), dtype=bool)
+        move[F[fa[bad]].ravel()] = True
+        move[F[fb[bad]].ravel()] = True
+        move &= free
+        if not move.any():
+            break
+        mean = np.zeros_like(V)
+        np.add.at(mean, und[:, 0], V[und[:, 1]])
+        mean /= np.maximum(deg, 1)
+        V[move] += 0.5 * (mean[move] - V[move])
+    return V
+
+
 def pair_quads(V: np.ndarray, F: np.ndarray, max_corner_deviation: float = 60.0) -> list[tuple[int, int]]:
     """Pairs of triangles (sharing an edge) that make good quads, best first.
 

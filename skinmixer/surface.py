@@ -259,7 +259,7 @@ def _sizing(s: Surface, h: float):
 
 def _remesh_junction(s: Surface, MV: np.ndarray, MF: np.ndarray, h: float, progress=None):
     """Remesh the junction faces in place (preserved vertices fixed), then pair into quads."""
-    from .remesh import pair_quads, remesh
+    from .remesh import pair_quads, remesh, unfold
 
     junction = s.face_model < 0
     if not junction.any():
@@ -301,6 +301,10 @@ def _remesh_junction(s: Surface, MV: np.ndarray, MF: np.ndarray, h: float, progr
     positions = np.vstack([s.positions, RV[~old]])
     positions[glob[old]] = RV[old]          # junction vertices moved; preserved ones did not
     newF = glob[RF]
+    free = np.zeros(len(positions), dtype=bool)
+    free[glob] = True
+    free[: n_pres] = False
+    positions = unfold(positions, np.vstack([s.triangles[~junction], newF]), free)
     pairs = pair_quads(positions, newF)
     paired = np.zeros(len(newF), dtype=bool)
     order = []

@@ -52,3 +52,30 @@ def test_pair_quads_pairs_a_triangulated_grid():
             F += [[a, a + 1, a + 6], [a, a + 6, a + 5]]
     pairs = pair_quads(V, np.array(F))
     assert len(pairs) == 16
+
+
+def test_unfold_smooths_a_fold_over_and_moves_only_free_vertices():
+    from skinmixer.remesh import unfold
+    # A flat 5x5 grid of quads; the centre vertex is pulled through, past its neighbours,
+    # so that its faces fold back over the others.
+    g = np.stack(np.meshgrid(np.arange(5.0), np.arange(5.0), indexing="ij"), axis=-1).reshape(-1, 2)
+    V = np.column_stack([g, np.zeros(len(g))])
+    F = []
+    for i in range(4):
+        for j in range(4):
+            a, b, c, d = i * 5 + j, (i + 1) * 5 + j, (i + 1) * 5 + j + 1, i * 5 + j + 1
+            F += [[a, b, c], [a, c, d]]
+    F = np.array(F)
+    V[12] = [3.6, 2.0, 0.3]                   # beyond its neighbour at (3, 2): folded faces
+    free = np.zeros(len(V), dtype=bool)
+    free[12] = True
+
+    def worst(P):
+        n = np.cross(P[F[:, 1]] - P[F[:, 0]], P[F[:, 2]] - P[F[:, 0]])
+        n /= np.linalg.norm(n, axis=1, keepdims=True)
+        return np.degrees(np.arccos(np.clip(n @ n.T, -1, 1))).max()
+
+    assert worst(V) > 120
+    out = unfold(V, F, free)
+    assert worst(out) < 120
+    assert np.array_equal(out[~free], V[~free])
