@@ -21,7 +21,7 @@ import logging
 import numpy as np
 
 from .model import Clip, Mesh, Model, Skeleton, Track
-from .skinning import global_transforms, local_poses
+from .skinning import global_transforms, lbs, local_poses
 from .transforms import decompose_matrix, invert_affine, quat_conj, quat_mul, quat_normalize, quat_to_matrix
 
 log = logging.getLogger("skinmixer.normalize")
@@ -54,6 +54,15 @@ def bake_rest_offset(model: Model, tol: float = 1e-5) -> Model:
     X = G @ invert_affine(sk.bind_matrices)
     scale = max(np.abs(X[:, :3]).max(), 1e-12)
     if np.abs(X - X[0]).max() > tol * scale:
+        rest = lbs(model.mesh.positions, model.skin, X)
+        ratio = _diagonal(model.mesh.positions) / max(_diagonal(rest), 1e-30)
+        if not 0.5 <= ratio <= 2.0:
+            # Bind space is not a space the character is shown in (robot_expressive's
+            # bone-parented pieces are stacked near its origin at about 1/70 of their size):
+            # mixing there would shrink the part to millimetres. Bind at the rest pose.
+            log.warning("%s: its bind-pose mesh is %.3g x the size of its rest pose; re-bound at the rest pose "
+                        "(vertices blended between joints may deform slightly differently)", model.name, ratio)
+            return rebind_at_rest(model, X, G)
         log.warning("%s: the rest pose differs from the bind pose joint by joint; mixing uses the bind pose",
                     model.name)
         return model
@@ -63,6 +72,34 @@ def bake_rest_offset(model: Model, tol: float = 1e-5) -> Model:
     out = copy.copy(model)
     out.mesh = _transform_mesh(model.mesh, X)
     out.skeleton = dataclasses.replace(sk, bind_matrices=X @ sk.bind_matrices)
+    return out
+
+
+def _diagonal(p: np.ndarray) -> float:
+    return float(np.linalg.norm(np.ptp(p, axis=0))) if len(p) else 0.0
+
+
+def rebind_at_rest(model: Model, X: np.ndarray, G: np.ndarray) -> Model:
+    """Make the rest pose the bind pose: positions become the rest-pose skinned positions
+    and the binds the rest globals ``G`` (J, 4, 4); ``X`` (J, 4, 4) is ``G @ inv(bind)``.
+
+    Exact wherever a vertex's influences share one ``X`` (every rigid piece); a vertex
+    blended between joints whose rest and bind differ in different ways deforms slightly
+    differently afterwards (linear blend skinning does not commute with re-binding).
+    """
+    out = copy.copy(model)
+    mesh = copy.copy(model.mesh)
+    mesh.positions = lbs(model.mesh.positions, model.skin, X)
+    lin = np.einsum("vk,vkab->vab", model.skin.weights, X[model.skin.joints][:, :, :3, :3])
+    if model.mesh.normals is not None:
+        n = np.einsum("vab,vb->va", np.linalg.inv(lin).transpose(0, 2, 1), model.mesh.normals)
+        mesh.normals = n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-20)
+    mesh.morph_targets = [dataclasses.replace(t, positions=np.einsum("vab,vb->va", lin, t.positions),
+                                              normals=None if t.normals is None else
+                                              np.einsum("vab,vb->va", np.linalg.inv(lin).transpose(0, 2, 1), t.normals))
+                          for t in model.mesh.morph_targets]
+    out.mesh = mesh
+    out.skeleton = dataclasses.replace(model.skeleton, bind_matrices=G.copy())
     return out
 
 

@@ -154,8 +154,14 @@ def fuse(plan: Plan, progress=None) -> Surface:
         use = (p.decided < 0) & ((fmax >= 0.5) if only_union else (fmax > 0))
         fields.append(ModelField(n, m.mesh.positions, p.tris[use], p.presence, np.nonzero(use)[0]))
     pts, dims, h_grid = grid(region[0], region[1], h)
-    samples = sample(fields, pts, band=BAND * h_grid)
-    delta = blend(samples, union, REACH * h_grid, linked)
+    if h_grid > h:
+        # The grid was coarsened to stay within its cell budget: every later threshold is
+        # relative to the voxel actually used, or trims and loop pairing work at a scale
+        # the isosurface cannot resolve.
+        log.info("fusion grid coarsened: voxel %.4g instead of %.4g", h_grid, h)
+        h = h_grid
+    samples = sample(fields, pts, band=BAND * h)
+    delta = blend(samples, union, REACH * h, linked)
     timings["field"] = time.perf_counter() - t
     # 3. Preserved faces.
     t = time.perf_counter()

@@ -95,6 +95,17 @@ def test_junction_quality(mixed):
     assert st["fallback_caps"] == 0
 
 
+def test_donated_parts_keep_their_size(mixed):
+    """Each model's preserved part keeps its rest-pose size (robot_expressive's bind space is
+    1/70 of it: mixed there, its arm came out a few millimetres long)."""
+    name, plan, s = mixed
+    height = np.ptp(s.positions[:, 1])
+    for mi, model in enumerate(s.models):
+        part = s.positions[s.vertex_model == mi]
+        if len(part):
+            assert np.ptp(part, axis=0).max() > 0.1 * height, (model, np.ptp(part, axis=0), height)
+
+
 def test_birth_records_cover_junction(mixed):
     _, plan, s = mixed
     junction = s.vertex_model < 0
