@@ -16,6 +16,7 @@ import igl
 import numpy as np
 
 from . import junction as J
+from .errors import SkinmixerError
 from .field import ModelField, Samples, blend, grid, sample
 from .plan import Plan
 from .presence import ModelPresence, model_presence, open_close
@@ -138,6 +139,10 @@ def fuse(plan: Plan, progress=None) -> Surface:
     edge = min(_mean_edge(m.mesh.positions, m.mesh.triangles) for m in models)
     h = VOXEL_FACTOR * edge
     lo, hi = fuzzy_pts.min(0), fuzzy_pts.max(0)
+    # A coarse mesh (rigged_simple: 2.2-unit edges around a radius-1 cylinder) would get a
+    # voxel too big to resolve the part at all: at least 5 voxels across the fuzzy region's
+    # thinnest side, never less than a quarter of the paper's voxel.
+    h = min(h, max(float((hi - lo).min()) / 5, h / 4))
     margin = max(4 * h, 0.15 * float(np.linalg.norm(hi - lo)))
     region = (lo - margin, hi + margin)
     pres = [model_presence(m, plan.geometry[n], region) for n, m in zip(names, models)]
@@ -190,11 +195,16 @@ def fuse(plan: Plan, progress=None) -> Surface:
     t = time.perf_counter()
     # The junction: only components that reach a cut loop; then open holes for lone loops.
     cut = _cut_loops(models, pres, keep)
-    if len(SF):
+    if len(SF) and (cut or any((k & (p.decided < 0)).any() for k, p in zip(keep, pres))):
+        # (With nothing of the blended bodies preserved - a part too coarse or too thin
+        # for any face to survive - the field's surface is all there is: keep it whole.)
         anchors = [models[mi].mesh.positions[loop] for mi, loop in cut]
         SV, SF = J.keep_near(SV, SF, np.vstack(anchors) if anchors else np.zeros((0, 3)), 4 * h)
     keep, SF, holes = _open_lone_loops(models, pres, keep, cut, SV, SF, h)
     out = _stitch(plan, names, models, pres, keep, SV, SF, h, holes)
+    if not len(out.triangles):
+        raise SkinmixerError(f"{plan.recipe.name}: the mix keeps no geometry (every face of the kept parts was "
+                             "blended away and the fused surface is empty); check the recipe's joints")
     timings["stitch"] = time.perf_counter() - t
     t = time.perf_counter()
     _remesh_junction(out, MV, MF, h, progress)

@@ -120,3 +120,12 @@ def test_fusion_is_deterministic():
     _, a = _mix(models, actions, base)
     _, b = _mix(models, actions, base)
     assert np.array_equal(a.positions, b.positions) and np.array_equal(a.triangles, b.triangles)
+
+
+def test_a_mesh_coarser_than_its_part_still_gives_a_closed_surface():
+    """rigged_simple's 2.2-unit edges circle a radius-1 cylinder: the paper's voxel (0.8 x
+    the mean edge) could not resolve it, and no face has presence 1 away from the blend."""
+    _, s = _mix({"s": "rigged_simple.glb"}, [{"op": "detach", "target": "s:Bone.001"}])
+    st = s.stats
+    assert st["junction_faces"] > 0 and st["open_seam_edges"] == 0 and st["boundary_loops_out"] == 0
+    assert st["voxel"] < 0.8 * 2.2 / 2
