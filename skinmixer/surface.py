@@ -411,7 +411,8 @@ def _open_lone_loops(models, pres, keep, cut, SV, SF, h):
     A junction loop with no cut loop near it ends against a receiver that the attached
     part only touches (a tail on a back): the receiver's faces under it are removed. A cut
     loop with no junction loop faces a junction piece that ended short (a thin part lost
-    between voxels): that piece's faces under it are removed. The stitch then pairs the
+    between voxels): that piece's faces under it are removed. A junction piece joined to
+    nothing is dropped. The stitch then pairs the
     new holes like any other. ``cut`` is :func:`_cut_loops` of ``keep``. Returns the new
     keep masks, junction faces and hole count.
     """
@@ -420,6 +421,7 @@ def _open_lone_loops(models, pres, keep, cut, SV, SF, h):
     _, lone_l, lone_c = J.pair_loops(L_pts, [SV[c] for c in C_loops], h / 2, PAIR * h)
     keep = [k.copy() for k in keep]
     holes = 0
+    opened: set[int] = set()
     for j in lone_c:
         best = None
         for mi, (m, p) in enumerate(zip(models, pres)):
@@ -432,6 +434,17 @@ def _open_lone_loops(models, pres, keep, cut, SV, SF, h):
         if best is not None:
             keep[best[1]][best[2]] = False
             holes += 1
+            opened.add(j)
+    # A junction piece none of whose loops has a partner or a hole is a speck the trim left
+    # near a preserved surface: drop it rather than cap it.
+    if len(SF):
+        comp = face_components(SF, len(SV))
+        vcomp = np.full(len(SV), -1)
+        vcomp[SF.ravel()] = np.repeat(comp, 3)
+        joined = {int(vcomp[C_loops[j][0]]) for j in range(len(C_loops)) if j not in lone_c or j in opened}
+        loose = {int(vcomp[C_loops[j][0]]) for j in lone_c} - joined
+        if loose:
+            SF = SF[~np.isin(comp, list(loose))]
     for i in lone_l:
         patch = J.shadow(SV, SF, L_pts[i], PAIR * h, h)
         if patch.any():

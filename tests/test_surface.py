@@ -35,6 +35,13 @@ MIXES = {
                 "bird": {"path": "bird.glb", "pose": {"wing_01.l": [0, 30, 35], "wing_01.r": [0, -30, -35]}}},
                [{"op": "attach", "target": "human:spine_03", "source": "bird:wing_01.l", "include_parent": True},
                 {"op": "attach", "target": "human:spine_03", "source": "bird:wing_01.r", "include_parent": True}], SAMPLES),
+    # More of the assets README's suggested mixes: a head swap, a leg swap, a robot leg.
+    "anthro_fox": ({"human": "mannequiny.glb", "fox": {"path": "fox.glb", "scale": 0.01}},
+                   [{"op": "replace", "target": "human:neck_01", "source": "fox:b_Neck_04"}], ASSETS),
+    "leg_swap": ({"human": "mannequiny.glb", "man": "cesium_man.glb"},
+                 [{"op": "replace", "target": "human:thigh.l", "source": "man:leg_joint_L_1"}], ASSETS),
+    "robot_leg": ({"man": "cesium_man.glb", "robot": {"path": "robot_expressive.glb", "scale": "auto"}},
+                  [{"op": "replace", "target": "man:leg_joint_R_1", "source": "robot:UpperLeg.R"}], ASSETS),
     "robot_arm": ({"human": "mannequiny.glb", "robot": {"path": "robot_expressive.glb", "scale": "auto"}},
                   [{"op": "replace", "target": "human:upperarm.r", "source": "robot:UpperArm.R"}], ASSETS),
 }
@@ -43,7 +50,8 @@ MIXES = {
 # rigid arm) it is kept whole beside the junction rather than cut.
 JOINED = {"tail": ["fox", "man"], "remove": ["man"], "sample_centaur": ["horse", "human"], "arm_swap": ["human", "man"],
           "composite": ["human", "man"], "centaur": ["fox"], "robot_arm": ["human"], "sample_tail": ["dog", "human"],
-          "mermaid": ["fish", "human"], "winged": ["bird", "human"]}
+          "mermaid": ["fish", "human"], "winged": ["bird", "human"], "anthro_fox": ["fox"], "leg_swap": ["man"],
+          "robot_leg": ["man"]}
 
 
 @pytest.fixture(scope="module", params=sorted(MIXES))
