@@ -305,8 +305,9 @@ def remesh(V: np.ndarray, F: np.ndarray, fixed: np.ndarray, target, project=None
 def unfold(V: np.ndarray, F: np.ndarray, free: np.ndarray, max_dihedral: float = 120.0,
            iterations: int = 20) -> np.ndarray:
     """Smooth away fold-overs: while two faces sharing an edge bend by more than
-    ``max_dihedral`` degrees (a junction face folded back over its neighbour), move the
-    free vertices of those faces halfway to the mean of their neighbours.
+    ``max_dihedral`` degrees (a junction face folded back over its neighbour), mirror a
+    seam face's free vertex to the far side of the seam edge, and move the free vertices of
+    the faces and their one-ring halfway to the mean of their neighbours.
 
     Parameters
     ----------
@@ -341,11 +342,29 @@ def unfold(V: np.ndarray, F: np.ndarray, free: np.ndarray, max_dihedral: float =
         bad = (n[fa] * n[fb]).sum(axis=1) < limit
         if not bad.any():
             break
+        # A junction face folded back over the preserved face across a seam edge: mirror
+        # its one free vertex to the far side of the edge, where the surface continues.
+        mirrored = np.zeros(len(V), dtype=bool)
+        for x, y in zip(fa[bad], fb[bad]):
+            fx, fy = free[F[x]].sum(), free[F[y]].sum()
+            if {int(fx), int(fy)} != {0, 1}:
+                continue
+            kept, jf = (x, y) if fx == 0 else (y, x)
+            v = F[jf][free[F[jf]]][0]
+            a, b = V[F[jf][~free[F[jf]]]]
+            u = _cross(n[kept], b - a)
+            u /= max(_len(u), 1e-30)
+            c = V[F[kept]].mean(axis=0)
+            if ((V[v] - a) @ u) * ((c - a) @ u) > 0 and not mirrored[v]:
+                V[v] = V[v] - 2 * ((V[v] - a) @ u) * u
+                mirrored[v] = True
         move = np.zeros(len(V), dtype=bool)
         move[F[fa[bad]].ravel()] = True
         move[F[fb[bad]].ravel()] = True
-        move &= free
-        if not move.any():
+        # With their one-ring: a fold held by unmoving neighbours only oscillates.
+        move[und[move[und[:, 0]], 1]] = True
+        move &= free & ~mirrored
+        if not move.any() and not mirrored.any():
             break
         mean = np.zeros_like(V)
         np.add.at(mean, und[:, 0], V[und[:, 1]])

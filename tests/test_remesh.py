@@ -79,3 +79,19 @@ def test_unfold_smooths_a_fold_over_and_moves_only_free_vertices():
     out = unfold(V, F, free)
     assert worst(out) < 120
     assert np.array_equal(out[~free], V[~free])
+
+
+def test_unfold_mirrors_a_seam_face_folded_back_over_the_preserved_one():
+    from skinmixer.remesh import unfold
+    V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0.2, 0.2, 0.01]], dtype=float)
+    F = np.array([[0, 1, 2], [2, 1, 3]])           # the junction face lies folded over the first
+    free = np.array([False, False, False, True])
+
+    def dihedral(P):
+        n = np.cross(P[F[:, 1]] - P[F[:, 0]], P[F[:, 2]] - P[F[:, 0]])
+        n /= np.linalg.norm(n, axis=1, keepdims=True)
+        return np.degrees(np.arccos(np.clip(n[0] @ n[1], -1, 1)))
+
+    assert dihedral(V) > 170
+    out = unfold(V, F, free)
+    assert dihedral(out) < 30 and np.array_equal(out[:3], V[:3])
