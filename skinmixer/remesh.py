@@ -302,6 +302,31 @@ def remesh(V: np.ndarray, F: np.ndarray, fixed: np.ndarray, target, project=None
     return V[used], F2.reshape(-1, 3), target[used], {"used": used, **counts}
 
 
+def face_pairs(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(E,), (E,) the two faces on each edge used by exactly two faces, after welding
+    vertices by position (UV-seam copies of a vertex are one)."""
+    from .topology import weld_by_position
+
+    W = weld_by_position(V)[F]
+    e = np.sort(W[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+    f = np.repeat(np.arange(len(F)), 3)
+    order = np.lexsort((e[:, 1], e[:, 0]))
+    e, f = e[order], f[order]
+    same = (e[1:] == e[:-1]).all(axis=1)
+    two = same & ~np.r_[same[1:], False] & ~np.r_[False, same[:-1]]     # not a non-manifold fan
+    return f[:-1][two], f[1:][two]
+
+
+def folded_edges(V: np.ndarray, F: np.ndarray, faces: np.ndarray, max_dihedral: float = 120.0) -> int:
+    """How many edges touching ``faces`` (F,) bool bend by more than ``max_dihedral``
+    degrees between their two faces: fold-overs a render shows as a crease."""
+    fa, fb = face_pairs(V, F)
+    n = _normals(V, F)
+    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-30)
+    bent = (n[fa] * n[fb]).sum(axis=1) < np.cos(np.radians(max_dihedral))
+    return int((bent & (faces[fa] | faces[fb])).sum())
+
+
 def unfold(V: np.ndarray, F: np.ndarray, free: np.ndarray, max_dihedral: float = 120.0,
            iterations: int = 20) -> np.ndarray:
     """Smooth away fold-overs: while two faces sharing an edge bend by more than
@@ -318,16 +343,8 @@ def unfold(V: np.ndarray, F: np.ndarray, free: np.ndarray, max_dihedral: float =
     -------
     (n, 3) positions.
     """
-    from .topology import weld_by_position
-
     V = V.copy()
-    W = weld_by_position(V)[F]
-    e = np.sort(W[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
-    f = np.repeat(np.arange(len(F)), 3)
-    order = np.lexsort((e[:, 1], e[:, 0]))
-    e, f = e[order], f[order]
-    same = (e[1:] == e[:-1]).all(axis=1)
-    fa, fb = f[:-1][same], f[1:][same]
+    fa, fb = face_pairs(V, F)
     touches = free[F[fa]].any(axis=1) | free[F[fb]].any(axis=1)
     fa, fb = fa[touches], fb[touches]
     if not len(fa):

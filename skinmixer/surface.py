@@ -21,6 +21,7 @@ from .field import ModelField, Samples, blend, grid, sample
 from .plan import Plan
 from .presence import ModelPresence, model_presence, open_close
 from .recipe import GRAFTS
+from .remesh import folded_edges
 from .topology import border_loops, edge_counts, face_components, weld_by_position
 
 log = logging.getLogger("skinmixer.surface")
@@ -579,6 +580,7 @@ def mesh_stats(s: Surface, models, pres, h) -> dict:
         ang = _min_angles(jt)
         stats["junction_min_angle_deg"] = {"p5": float(np.percentile(ang, 5)), "median": float(np.median(ang))}
         stats["junction_quad_ratio"] = 2.0 * s.stats.get("quad_pairs", 0) / max(int(junction.sum()), 1)
+        stats["junction_folded_edges"] = folded_edges(s.positions, s.triangles, junction)
     return stats
 
 
