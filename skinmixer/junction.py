@@ -190,7 +190,9 @@ def loft(L: np.ndarray, C: np.ndarray, PL: np.ndarray, PC: np.ndarray) -> np.nda
     for i in range(n + 1):
         row, prev = cl[i], cl[i - 1] if i else None
         for k in range(m + 1):
-            if i == 0 and k == 0:
+            # (0, m) and (n, 0) are (0, 0) again - the loops' first vertices - so a path
+            # through them would use the strip's seam edge four times (a non-manifold edge).
+            if (i == 0 and k in (0, m)) or (i == n and k == 0):
                 continue
             best, mv = INF, 0
             if i > 0 and prev[k] < INF:

@@ -22,7 +22,7 @@ from .plan import Plan
 from .presence import ModelPresence, model_presence, open_close
 from .recipe import GRAFTS
 from .remesh import folded_edges
-from .topology import border_loops, edge_counts, face_components, weld_by_position
+from .topology import border_loops, edge_counts, face_components, simple_loops, weld_by_position
 
 log = logging.getLogger("skinmixer.surface")
 
@@ -402,7 +402,7 @@ def _cut_loops(models, pres, keep) -> list[tuple[int, np.ndarray]]:
         for loop in border_loops(p.tris[k & (p.decided < 0)]):
             edges = [tuple(sorted((int(loop[i]), int(loop[(i + 1) % len(loop)])))) for i in range(len(loop))]
             if not all(e in input_border for e in edges):     # an input open border (sleeve, skirt) stays open
-                out.append((mi, loop))
+                out += [(mi, x) for x in simple_loops(loop)]
     return out
 
 
@@ -418,7 +418,7 @@ def _open_lone_loops(models, pres, keep, cut, SV, SF, h):
     keep masks, junction faces and hole count.
     """
     L_pts = [models[mi].mesh.positions[loop] for mi, loop in cut]
-    C_loops = border_loops(SF) if len(SF) else []
+    C_loops = [x for loop in border_loops(SF) for x in simple_loops(loop)] if len(SF) else []
     _, lone_l, lone_c = J.pair_loops(L_pts, [SV[c] for c in C_loops], h / 2, PAIR * h)
     keep = [k.copy() for k in keep]
     holes = 0
@@ -480,7 +480,7 @@ def _stitch(plan, names, models, pres, keep, SV, SF, h, holes=0) -> Surface:
     P = np.vstack(pos) if pos else np.zeros((0, 3))
     base_faces = np.vstack(tris) if tris else np.zeros((0, 3), dtype=np.int64)
     n_p = len(P)
-    C_loops = [loop + n_p for loop in border_loops(SF)] if len(SF) else []
+    C_loops = [x + n_p for loop in border_loops(SF) for x in simple_loops(loop)] if len(SF) else []
     allV = np.vstack([P, SV]) if len(SV) else P
     C_pts = [allV[c] for c in C_loops]
     pairs, lone_l, lone_c = J.pair_loops(L_pts, C_pts, h / 2, PAIR * h)

@@ -115,3 +115,22 @@ def vertex_normals(V: np.ndarray, F: np.ndarray) -> np.ndarray:
     for k in range(3):
         np.add.at(vn, F[:, k], fn)
     return vn / np.maximum(np.linalg.norm(vn, axis=1, keepdims=True), 1e-20)
+
+
+def simple_loops(loop: np.ndarray) -> list[np.ndarray]:
+    """Split a closed loop that passes a vertex twice (a figure of eight through a pinch
+    vertex) into loops that pass each vertex once, in the same order."""
+    out, stack, where = [], [], {}
+    for v in loop.tolist():
+        if v in where:                      # close the sub-loop that began at v
+            k = where[v]
+            out.append(np.array(stack[k:], dtype=np.int64))
+            for u in stack[k + 1:]:
+                del where[u]
+            del stack[k + 1:]
+        else:
+            where[v] = len(stack)
+            stack.append(v)
+    if stack:
+        out.append(np.array(stack, dtype=np.int64))
+    return [x for x in out if len(x) >= 3]

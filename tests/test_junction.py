@@ -86,3 +86,16 @@ def test_shadow_refuses_what_it_cannot_open_cleanly():
     # A hole already there under the loop: the new one would merge with it.
     holed = F[~(V[F][:, :, 2] > 0.95).all(axis=1)]
     assert not shadow(V, holed, _circle(16, 1.15, r=0.3), reach=0.3, margin=0.05).any()
+
+
+def test_loft_never_uses_its_seam_edge_more_than_twice():
+    # Two small loops whose least-area strip would walk all of C, then all of L, and use
+    # the edge between their first vertices four times (found on a robot arm on cesium_man).
+    PL = np.array([[0.0691, 0.6064, -0.0914], [0.0308, 0.6064, -0.0669], [0.0333, 0.5941, -0.0633],
+                   [0.0714, 0.5614, -0.0742], [0.0705, 0.5942, -0.0872]])
+    PC = np.array([[0.0678, 0.6399, -0.0593], [0.0686, 0.6388, -0.0629], [0.0706, 0.639, -0.0593],
+                   [0.0701, 0.6391, -0.0577], [0.0686, 0.6393, -0.057], [0.068, 0.6397, -0.0587]])
+    L, C = np.arange(5), 5 + np.arange(6)
+    T = loft(L, C, PL, PC)
+    _, counts = edge_counts(T)
+    assert len(T) == 11 and counts.max() <= 2
