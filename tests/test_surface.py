@@ -140,3 +140,24 @@ def test_a_mesh_coarser_than_its_part_still_gives_a_closed_surface():
     st = s.stats
     assert st["junction_faces"] > 0 and st["open_seam_edges"] == 0 and st["boundary_loops_out"] == 0
     assert st["voxel"] < 0.8 * 2.2 / 2
+
+
+HARD = {
+    # A human torso on the quadruped robot, a rigid robot arm hanging along a torso, a 2-bone
+    # cylinder coarser than itself: fan caps may be needed (and reported), but the seam is
+    # closed, manifold and adds no hole.
+    "robot_centaur": ({"bot": "quadruped_robot.glb", "man": "cesium_man.glb"},
+                      [{"op": "replace", "target": "bot:eyes", "source": "man:Skeleton_torso_joint_2"}]),
+    "robot_arm_on_cesium": ({"man": "cesium_man.glb", "robot": {"path": "robot_expressive.glb", "scale": "auto"}},
+                            [{"op": "replace", "target": "man:Skeleton_arm_joint_L__4_", "source": "robot:UpperArm.L"}]),
+}
+
+
+@pytest.mark.parametrize("name", sorted(HARD))
+def test_hard_mixes_still_close(name):
+    models, actions = HARD[name]
+    _, s = _mix(models, actions)
+    st = s.stats
+    assert st["open_seam_edges"] == 0 and st["non_manifold_edges_added"] == 0 and st["new_border_edges"] == 0
+    assert st["boundary_loops_out"] == st["boundary_loops_surviving"]
+    assert st["fallback_caps"] <= 3
