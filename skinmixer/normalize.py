@@ -21,7 +21,7 @@ import logging
 import numpy as np
 
 from .model import Clip, Mesh, Model, Skeleton, Track
-from .skinning import global_transforms, lbs, local_poses
+from .skinning import deform_mesh, global_transforms, lbs, local_poses
 from .transforms import decompose_matrix, invert_affine, quat_conj, quat_mul, quat_normalize, quat_to_matrix
 
 log = logging.getLogger("skinmixer.normalize")
@@ -88,17 +88,7 @@ def rebind_at_rest(model: Model, X: np.ndarray, G: np.ndarray) -> Model:
     differently afterwards (linear blend skinning does not commute with re-binding).
     """
     out = copy.copy(model)
-    mesh = copy.copy(model.mesh)
-    mesh.positions = lbs(model.mesh.positions, model.skin, X)
-    lin = np.einsum("vk,vkab->vab", model.skin.weights, X[model.skin.joints][:, :, :3, :3])
-    if model.mesh.normals is not None:
-        n = np.einsum("vab,vb->va", np.linalg.inv(lin).transpose(0, 2, 1), model.mesh.normals)
-        mesh.normals = n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-20)
-    mesh.morph_targets = [dataclasses.replace(t, positions=np.einsum("vab,vb->va", lin, t.positions),
-                                              normals=None if t.normals is None else
-                                              np.einsum("vab,vb->va", np.linalg.inv(lin).transpose(0, 2, 1), t.normals))
-                          for t in model.mesh.morph_targets]
-    out.mesh = mesh
+    out.mesh = deform_mesh(model.mesh, model.skin, X)
     out.skeleton = dataclasses.replace(model.skeleton, bind_matrices=G.copy())
     return out
 

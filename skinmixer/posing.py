@@ -22,7 +22,7 @@ from scipy.sparse.linalg import spsolve
 
 from .model import Clip, Model, Skeleton, Track
 from .normalize import rotation_free
-from .skinning import dqs, global_transforms, local_poses, skinning_matrices
+from .skinning import deform_mesh, global_transforms, local_poses, skinning_matrices
 from .transforms import euler_to_quat, quat_mul, quat_normalize
 
 
@@ -120,16 +120,7 @@ def apply_pose(model: Model, rotations: dict[str, tuple[float, float, float]]) -
     G = global_transforms(posed_sk, T, R, S)[0]
     M = skinning_matrices(sk, G)
     out = copy.copy(model)
-    mesh = copy.copy(model.mesh)
-    mesh.positions = dqs(model.mesh.positions, model.skin, M)
-    lin = np.einsum("vk,vkab->vab", model.skin.weights, M[model.skin.joints][:, :, :3, :3])
-    if model.mesh.normals is not None:
-        n = np.einsum("vab,vb->va", np.linalg.inv(lin).transpose(0, 2, 1), model.mesh.normals)
-        mesh.normals = n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-20)
-    mesh.morph_targets = [copy.copy(t) for t in model.mesh.morph_targets]
-    for t in mesh.morph_targets:
-        t.positions = np.einsum("vab,vb->va", lin, t.positions)
-    out.mesh = mesh
+    out.mesh = deform_mesh(model.mesh, model.skin, M, "dqs")
     out.skeleton = Skeleton(posed_sk.names, posed_sk.parents, posed_sk.translations, posed_sk.rotations,
                             posed_sk.scales, G)
     clips = []

@@ -6,9 +6,11 @@ pipeline. Everything is vectorized numpy.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
-from .model import Clip, Model, MorphTrack, Skeleton, Skin, Track
+from .model import Clip, Mesh, Model, MorphTrack, Skeleton, Skin, Track
 from .transforms import (invert_affine, matrix_to_quat, quat_mul, quat_normalize, quat_to_matrix, slerp,
                          trs_to_matrix)
 
@@ -158,6 +160,27 @@ def dqs(positions: np.ndarray, skin: Skin, M: np.ndarray) -> np.ndarray:
     conj = br * np.array([-1.0, -1.0, -1.0, 1.0])
     trans = 2.0 * quat_mul(bd, conj)[:, :3]
     return rp + trans
+
+
+def deform_mesh(mesh: Mesh, skin: Skin, M: np.ndarray, method: str = "lbs") -> Mesh:
+    """A copy of ``mesh`` deformed by per-joint matrices M (J, 4, 4): positions by LBS or
+    DQS, normals by the inverse transpose of each vertex's blended linear part, morph-target
+    offsets (and their normals) by that linear part, so they stay valid in the new shape."""
+    lin = np.einsum("vk,vkab->vab", skin.weights, M[skin.joints][:, :, :3, :3])
+    inv_t = np.linalg.inv(lin).transpose(0, 2, 1)
+
+    def normals(n):
+        if n is None:
+            return None
+        n = np.einsum("vab,vb->va", inv_t, n)
+        return n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-20)
+
+    out = dataclasses.replace(mesh)
+    out.positions = (lbs if method == "lbs" else dqs)(mesh.positions, skin, M)
+    out.normals = normals(mesh.normals)
+    out.morph_targets = [dataclasses.replace(t, positions=np.einsum("vab,vb->va", lin, t.positions),
+                                             normals=normals(t.normals)) for t in mesh.morph_targets]
+    return out
 
 
 def morph_weights(model: Model, clip: Clip | None, time: float) -> np.ndarray:
