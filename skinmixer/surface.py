@@ -22,7 +22,7 @@ from .plan import Plan
 from .presence import ModelPresence, model_presence, open_close
 from .recipe import GRAFTS
 from .remesh import folded_edges
-from .topology import border_loops, edge_counts, face_components, simple_loops, weld_by_position
+from .topology import border_loops, contact_bodies, edge_counts, face_components, simple_loops, weld_by_position
 
 log = logging.getLogger("skinmixer.surface")
 
@@ -560,6 +560,10 @@ def mesh_stats(s: Surface, models, pres, h) -> dict:
     jcomp = comp[junction]
     main = int(np.bincount(jcomp).argmax()) if len(jcomp) else int(sizes.argmax())
     joined = sorted({s.models[m] for m in np.unique(s.face_model[(comp == main) & ~junction]).tolist()})
+    # Bodies: pieces that touch (within a voxel) count as one, as a segmented input's do.
+    body = contact_bodies(s.positions, s.triangles, h)
+    main_body = int(np.bincount(body[junction]).argmax()) if junction.any() else int(np.bincount(body).argmax())
+    in_body = sorted({s.models[m] for m in np.unique(s.face_model[(body == main_body) & ~junction]).tolist()})
     jt = s.positions[s.triangles[junction]]
     stats = {
         "vertices": int(len(s.positions)), "faces": int(len(s.triangles)),
@@ -570,6 +574,7 @@ def mesh_stats(s: Surface, models, pres, h) -> dict:
         "new_border_edges": int(new_border),
         "components": int(len(sizes)),
         "main_component_models": joined,
+        "bodies": int(len(np.unique(body))), "main_body_models": in_body,
     }
     if len(jt):
         e = np.linalg.norm(jt - np.roll(jt, -1, axis=1), axis=2).ravel()

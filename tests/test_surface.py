@@ -78,6 +78,9 @@ def test_seam_is_closed_and_manifold(mixed):
     bad = (cnt[inv.ravel()] > 1) & in_junction
     assert bad.sum() <= max(2, 0.002 * in_junction.sum()), bad.sum()
     assert st["main_component_models"] == JOINED[name]
+    # Nothing floats: every model's preserved part touches the body (within a voxel), as the
+    # pieces of a segmented input touch each other.
+    assert st["main_body_models"] == sorted(plan.order)
 
 
 def test_preserved_faces_are_verbatim(mixed):

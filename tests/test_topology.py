@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from skinmixer.topology import border_loops, face_components, simple_loops, weld_by_position
+from skinmixer.topology import border_loops, contact_bodies, face_components, simple_loops, weld_by_position
 
 
 def test_simple_loops_split_a_figure_of_eight():
@@ -22,3 +22,15 @@ def test_welding_components_and_loops_of_two_quads_with_a_uv_seam():
     assert face_components(canon[F], len(V)).max() == 0            # welded: one
     loops = border_loops(canon[F])
     assert len(loops) == 1 and len(loops[0]) == 6
+
+
+def test_contact_bodies_merge_pieces_that_touch_only():
+    from skinmixer.field import grid
+    from skinmixer.junction import isosurface
+    pts, dims, _ = grid(-np.ones(3) * 1.2, np.ones(3) * 1.2, 0.1)
+    V, F = isosurface(np.linalg.norm(pts, axis=1) - 1.0, pts, dims)
+    for gap, expected in ((0.01, 1), (0.5, 2)):                # two unit spheres, 2 + gap apart
+        V2 = np.vstack([V, V + [2.0 + gap, 0, 0]])
+        F2 = np.vstack([F, F + len(V)])
+        body = contact_bodies(V2, F2, tol=0.1)
+        assert len(np.unique(body)) == expected and len(np.unique(face_components(F2, len(V2)))) == 2
