@@ -50,6 +50,8 @@ REAL_MIXES = {
                    "man": {"path": "cesium_man.glb"}},
                   [{"op": "replace", "target": "fox:b_Neck_04", "source": "human:spine_01"},
                    {"op": "replace", "target": "human:upperarm.l", "source": "man:Skeleton_arm_joint_L__4_"}]),
+    "robot_arm": ({"human": {"path": "mannequiny.glb"}, "robot": {"path": "robot_expressive.glb", "scale": "auto"}},
+                  [{"op": "replace", "target": "human:upperarm.r", "source": "robot:UpperArm.R"}]),
 }
 
 

@@ -42,8 +42,6 @@ MIXES = {
                  [{"op": "replace", "target": "human:thigh.l", "source": "man:leg_joint_L_1"}], ASSETS),
     "robot_leg": ({"man": "cesium_man.glb", "robot": {"path": "robot_expressive.glb", "scale": "auto"}},
                   [{"op": "replace", "target": "man:leg_joint_R_1", "source": "robot:UpperLeg.R"}], ASSETS),
-    "robot_arm": ({"human": "mannequiny.glb", "robot": {"path": "robot_expressive.glb", "scale": "auto"}},
-                  [{"op": "replace", "target": "human:upperarm.r", "source": "robot:UpperArm.R"}], ASSETS),
 }
 # The inputs whose preserved faces the junction joins into one connected main body. Where
 # the piece at the seam is separate in the input (mannequiny's torso, robot_expressive's
