@@ -298,13 +298,15 @@ def _remesh_junction(s: Surface, MV: np.ndarray, MF: np.ndarray, h: float, progr
         d2, _, C = igl.point_mesh_squared_distance(q, MV, MF)
         return np.where((d2 < (1.5 * h) ** 2)[:, None], q + 0.9 * (C - q), q)
 
-    # Edges of the preserved mesh between two seam vertices must not be created again.
-    lid = -np.ones(len(s.positions), dtype=np.int64)
-    lid[local] = np.arange(len(local))
-    pe = np.sort(s.triangles[~junction][:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
-    pe = lid[pe]
-    pe = pe[(pe >= 0).all(axis=1)]
-    forbidden = {tuple(e) for e in np.sort(pe, axis=1).tolist()}
+    # Edges of the preserved mesh between two seam vertices must not be created again -
+    # matched by position, since a preserved face may use a UV-seam copy of a seam vertex.
+    canon = weld_by_position(s.positions)
+    copies: dict[int, list[int]] = {}
+    for k, c in enumerate(canon[local].tolist()):
+        copies.setdefault(c, []).append(k)
+    pe = canon[s.triangles[~junction][:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)]
+    pe = pe[np.isin(pe, list(copies)).all(axis=1)]
+    forbidden = {tuple(sorted((x, y))) for p, q in pe.tolist() for x in copies[p] for y in copies[q] if x != y}
     RV, RF, _, info = remesh(JV, JF_local, fixed, sizing, project if len(MF) else None, forbidden=forbidden,
                              progress=(lambda d, t: progress("remesh", d, t)) if progress else None)
     used = info["used"]
