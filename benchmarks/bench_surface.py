@@ -18,26 +18,15 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "tests"))
 
 from skinmixer.plan import make_plan  # noqa: E402
 from skinmixer.recipe import parse_recipe  # noqa: E402
 from skinmixer.surface import fuse  # noqa: E402
+from real_mixes import REAL_MIXES  # noqa: E402
 
 ASSETS = Path(os.environ.get("SKINMIXER_ASSETS", ROOT.parent / "shared" / "assets"))
-MIXES = {
-    "centaur": ({"fox": {"path": "fox.glb", "scale": 0.01}, "human": {"path": "mannequiny.glb"}},
-                [{"op": "replace", "target": "fox:b_Neck_04", "source": "human:spine_01"}]),
-    "tail": ({"man": {"path": "cesium_man.glb"}, "fox": {"path": "fox.glb", "scale": 0.01}},
-             [{"op": "attach", "target": "man:Skeleton_torso_joint_1", "source": "fox:b_Tail01_012"}]),
-    "arm_swap": ({"human": {"path": "mannequiny.glb"}, "man": {"path": "cesium_man.glb"}},
-                 [{"op": "replace", "target": "human:upperarm.l", "source": "man:Skeleton_arm_joint_L__4_"}]),
-    "composite": ({"fox": {"path": "fox.glb", "scale": 0.01}, "human": {"path": "mannequiny.glb"},
-                   "man": {"path": "cesium_man.glb"}},
-                  [{"op": "replace", "target": "fox:b_Neck_04", "source": "human:spine_01"},
-                   {"op": "replace", "target": "human:upperarm.l", "source": "man:Skeleton_arm_joint_L__4_"}]),
-    "robot_arm": ({"human": {"path": "mannequiny.glb"}, "robot": {"path": "robot_expressive.glb", "scale": "auto"}},
-                  [{"op": "replace", "target": "human:upperarm.r", "source": "robot:UpperArm.R"}]),
-}
+MIXES = REAL_MIXES
 
 
 def main():

@@ -47,15 +47,6 @@ def face_normals(V: np.ndarray, F: np.ndarray) -> np.ndarray:
     return n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-30)
 
 
-def vertex_normals(V: np.ndarray, F: np.ndarray) -> np.ndarray:
-    """(V, 3) unit area-weighted vertex normals."""
-    n = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
-    out = np.zeros_like(V)
-    for k in range(3):
-        np.add.at(out, F[:, k], n)
-    return out / np.maximum(np.linalg.norm(out, axis=1, keepdims=True), 1e-30)
-
-
 def trim(V: np.ndarray, F: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Keep the part of a mesh where the scalar ``f`` (per vertex) is positive, cutting on f = 0.
 

@@ -22,7 +22,8 @@ from .plan import Plan
 from .presence import ModelPresence, model_presence, open_close
 from .recipe import GRAFTS
 from .remesh import folded_edges
-from .topology import border_loops, contact_bodies, edge_counts, face_components, simple_loops, weld_by_position
+from .topology import (border_loops, contact_bodies, edge_counts, face_components, simple_loops, vertex_normals,
+                       weld_by_position)
 
 log = logging.getLogger("skinmixer.surface")
 
@@ -187,7 +188,7 @@ def fuse(plan: Plan, progress=None) -> Surface:
         # Only where the isosurface runs along a preserved surface facing the same way
         # does it duplicate it; a part lying over another (a wing root along an arm) faces
         # it and must stay, or the trim slits the junction open lengthwise.
-        vn = J.vertex_normals(SV, SF)
+        vn = vertex_normals(SV, SF)
         fn = J.face_normals(PV, PF)
         facing = (vn * fn[I]).sum(axis=1) < 0
         SV, SF = J.trim(SV, SF, np.where(facing, np.sqrt(d2) - 0.25 * h, np.sqrt(d2) - TRIM * h))

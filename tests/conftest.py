@@ -10,6 +10,7 @@ import subprocess
 from pathlib import Path
 
 import pytest
+from real_mixes import REAL_MIXES  # noqa: F401  (re-exported to the tests)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -36,23 +37,6 @@ def asset(name: str) -> Path:
     if not p.exists():
         pytest.skip(f"real assets not found at {ASSETS} (set SKINMIXER_ASSETS)")
     return p
-
-
-# Mixes of the real assets used across tests: (models, actions); paths relative to ASSETS.
-REAL_MIXES = {
-    "centaur": ({"fox": {"path": "fox.glb", "scale": 0.01}, "human": {"path": "mannequiny.glb"}},
-                [{"op": "replace", "target": "fox:b_Neck_04", "source": "human:spine_01"}]),
-    "tail": ({"man": {"path": "cesium_man.glb"}, "fox": {"path": "fox.glb", "scale": 0.01}},
-             [{"op": "attach", "target": "man:Skeleton_torso_joint_1", "source": "fox:b_Tail01_012"}]),
-    "arm_swap": ({"human": {"path": "mannequiny.glb"}, "man": {"path": "cesium_man.glb"}},
-                 [{"op": "replace", "target": "human:upperarm.l", "source": "man:Skeleton_arm_joint_L__4_"}]),
-    "composite": ({"fox": {"path": "fox.glb", "scale": 0.01}, "human": {"path": "mannequiny.glb"},
-                   "man": {"path": "cesium_man.glb"}},
-                  [{"op": "replace", "target": "fox:b_Neck_04", "source": "human:spine_01"},
-                   {"op": "replace", "target": "human:upperarm.l", "source": "man:Skeleton_arm_joint_L__4_"}]),
-    "robot_arm": ({"human": {"path": "mannequiny.glb"}, "robot": {"path": "robot_expressive.glb", "scale": "auto"}},
-                  [{"op": "replace", "target": "human:upperarm.r", "source": "robot:UpperArm.R"}]),
-}
 
 
 @functools.lru_cache(maxsize=None)
