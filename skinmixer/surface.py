@@ -21,7 +21,7 @@ from .field import ModelField, Samples, blend, grid, sample
 from .plan import Plan
 from .presence import ModelPresence, model_presence, open_close
 from .recipe import GRAFTS
-from .remesh import folded_edges
+from .remesh import face_pairs, folded_edges
 from .topology import (border_loops, contact_bodies, edge_counts, face_components, simple_loops, vertex_normals,
                        weld_by_position)
 
@@ -589,6 +589,14 @@ def mesh_stats(s: Surface, models, pres, h) -> dict:
         stats["junction_min_angle_deg"] = {"p5": float(np.percentile(ang, 5)), "median": float(np.median(ang))}
         stats["junction_quad_ratio"] = 2.0 * s.stats.get("quad_pairs", 0) / max(int(junction.sum()), 1)
         stats["junction_folded_edges"] = folded_edges(s.positions, s.triangles, junction)
+        # How sharply the junction meets the preserved surface: the angle between the two
+        # faces on each seam edge (0 = the surface continues smoothly).
+        fa, fb = face_pairs(s.positions, s.triangles)
+        seam = junction[fa] != junction[fb]
+        if seam.any():
+            n = J.face_normals(s.positions, s.triangles)
+            ang = np.degrees(np.arccos(np.clip((n[fa[seam]] * n[fb[seam]]).sum(axis=1), -1, 1)))
+            stats["seam_dihedral_deg"] = {"median": float(np.median(ang)), "p95": float(np.percentile(ang, 95))}
     return stats
 
 

@@ -105,6 +105,9 @@ def test_junction_quality(mixed):
     # Fold-overs (two faces bent by more than 120 degrees) are rare: the composite keeps a
     # 6-edge pleat, the winged humanoid one edge; a few may come and go with rounding.
     assert st["junction_folded_edges"] <= max(3, 0.01 * st["junction_faces"]), st["junction_folded_edges"]
+    # The junction continues the preserved surface: the median bend across the seam stays
+    # well under the inputs' own facet angles (50-80 degrees at their p95 on these mixes).
+    assert st["seam_dihedral_deg"]["median"] < 45, st["seam_dihedral_deg"]
 
 
 def test_donated_parts_keep_their_size(mixed):
