@@ -15,3 +15,29 @@ REAL_MIXES = {
     "robot_arm": ({"human": {"path": "mannequiny.glb"}, "robot": {"path": "robot_expressive.glb", "scale": "auto"}},
                   [{"op": "replace", "target": "human:upperarm.r", "source": "robot:UpperArm.R"}]),
 }
+
+# Surface-only mixes of the tests (no end-to-end checks): a remove, more of the assets
+# README's suggestions (a head swap, a leg swap, a robot leg).
+SURFACE_MIXES = {
+    "remove": ({"man": {"path": "cesium_man.glb"}}, [{"op": "remove", "target": "man:leg_joint_L_1"}]),
+    "anthro_fox": ({"human": {"path": "mannequiny.glb"}, "fox": {"path": "fox.glb", "scale": 0.01}},
+                   [{"op": "replace", "target": "human:neck_01", "source": "fox:b_Neck_04"}]),
+    "leg_swap": ({"human": {"path": "mannequiny.glb"}, "man": {"path": "cesium_man.glb"}},
+                 [{"op": "replace", "target": "human:thigh.l", "source": "man:leg_joint_L_1"}]),
+    "robot_leg": ({"man": {"path": "cesium_man.glb"}, "robot": {"path": "robot_expressive.glb", "scale": "auto"}},
+                  [{"op": "replace", "target": "man:leg_joint_R_1", "source": "robot:UpperLeg.R"}]),
+}
+
+# Hard mixes: a human torso on the quadruped robot, a rigid robot arm hanging along a torso,
+# a 2-bone cylinder coarser than itself. Fan caps may be needed (and reported), but the seam
+# must be closed, manifold and add no hole.
+HARD_MIXES = {
+    "robot_centaur": ({"bot": {"path": "quadruped_robot.glb"}, "man": {"path": "cesium_man.glb"}},
+                      [{"op": "replace", "target": "bot:eyes", "source": "man:Skeleton_torso_joint_2"}]),
+    "robot_arm_on_cesium": ({"man": {"path": "cesium_man.glb"},
+                             "robot": {"path": "robot_expressive.glb", "scale": "auto"}},
+                            [{"op": "replace", "target": "man:Skeleton_arm_joint_L__4_", "source": "robot:UpperArm.L"}]),
+    "coarse_cylinder": ({"s": {"path": "rigged_simple.glb"}}, [{"op": "detach", "target": "s:Bone.001"}]),
+}
+
+ALL_MIXES = {**REAL_MIXES, **SURFACE_MIXES, **HARD_MIXES}
