@@ -16,7 +16,7 @@ sys.path.insert(0, str(ROOT))
 
 from skinmixer.gltf import read  # noqa: E402
 from skinmixer.model import Mesh, Skin  # noqa: E402
-from viewer import Renderer  # noqa: E402
+from skinmixer_viewer import Renderer  # noqa: E402
 
 
 def dense_humanoid(levels=2):

@@ -22,7 +22,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 from skinmixer.plan import make_plan  # noqa: E402
 from skinmixer.recipe import parse_recipe  # noqa: E402
-from skinmixer.surface import fuse  # noqa: E402
+from skinmixer.fusion import fuse  # noqa: E402
 from real_mixes import REAL_MIXES  # noqa: E402
 
 ASSETS = Path(os.environ.get("SKINMIXER_ASSETS", ROOT.parent / "shared" / "assets"))

@@ -15,7 +15,7 @@ sys.path.insert(0, str(ROOT))
 
 from bench_surface import ASSETS, MIXES  # noqa: E402
 from skinmixer import mix  # noqa: E402
-from viewer import Renderer  # noqa: E402
+from skinmixer_viewer import Renderer  # noqa: E402
 
 SIZE = (300, 300)
 

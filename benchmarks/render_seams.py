@@ -14,7 +14,7 @@ sys.path.insert(0, str(ROOT))
 
 from bench_surface import ASSETS, MIXES  # noqa: E402
 from skinmixer.pipeline import mix  # noqa: E402
-from viewer import Renderer  # noqa: E402
+from skinmixer_viewer import Renderer  # noqa: E402
 
 VIEWS = [(35, 10), (100, 5), (-140, 20)]
 

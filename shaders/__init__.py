@@ -1,4 +1,4 @@
-"""GLSL sources of the viewer, installed with the package."""
+"""GLSL sources of the viewer, installed as ``skinmixer_shaders`` (the folder is ``shaders/``)."""
 
 from importlib import resources
 

@@ -23,12 +23,12 @@ import numpy as np
 
 from .model import Clip, Track
 from .plan import Plan
-from .recipe import Completion
+from .options import Completion
 from .skinning import global_transforms, local_poses
 from .transforms import decompose_matrix, invert_affine, matrix_to_quat, quat_mul, quat_normalize, slerp
 
 FPS = 30
-# Completion defaults; a recipe's "completion" object overrides them (see recipe.Completion).
+# Completion defaults; a recipe's "completion" object overrides them (see options.Completion).
 WINDOW = Completion().window          # weights of the neighbours at distance 1 and 2 (section 8.1)
 CROSSFADE = Completion().crossfade    # frames over which a jump between keyframes is blended
 JUMP_COST = Completion().jump_cost    # Viterbi cost of leaving the candidate clip's frame order
@@ -45,8 +45,9 @@ def frame_times(clip: Clip, fps: int = FPS) -> np.ndarray:
     return t
 
 
-def _world_aligned_rotation(model, j: int, R: np.ndarray) -> np.ndarray:
-    """Local rotations (T, 4) of joint j re-expressed between world-aligned frames."""
+def world_aligned_rotation(model, j: int, R: np.ndarray) -> np.ndarray:
+    """Local rotations R (T, 4) of joint j of ``model`` re-expressed between world-aligned
+    frames (the bind rotations of j and its parent taken out): (T, 4)."""
     sk = model.skeleton
     rj = matrix_to_quat(_rot_part(sk.bind_matrices[j]))
     p = sk.parents[j]
@@ -140,7 +141,7 @@ def transfer_clip(plan: Plan, model_name: str, clip: Clip, fps: int = FPS, candi
         else:
             # Top of a grafted part: its source rotation, on its new parent, without sliding.
             t = np.repeat(sk_r.translations[k][None], nF, axis=0)
-            rw = _world_aligned_rotation(src, j, R[:, j])
+            rw = world_aligned_rotation(src, j, R[:, j])
             # ... from world-aligned frames into the output joint's own and its parent's.
             rk = matrix_to_quat(_rot_part(B[k]))
             rp = matrix_to_quat(_rot_part(B[p]))
@@ -233,7 +234,7 @@ def _rotations(model, clip, times):
     _, R, _ = local_poses(sk, clip, times)
     out = np.empty_like(R)
     for j in range(sk.n_joints):
-        out[:, j] = _world_aligned_rotation(model, j, R[:, j])
+        out[:, j] = world_aligned_rotation(model, j, R[:, j])
     return out
 
 

@@ -78,9 +78,10 @@ def _add_recipe_arguments(p):
 
 
 def _cmd_plan(args) -> int:
-    from .plan import format_plan, make_plan, plan_json
+    from .pipeline import plan_recipe
+    from .plan import format_plan, plan_json
 
-    plan = make_plan(recipe_from_args(args))
+    plan = plan_recipe(recipe_from_args(args))
     print(json.dumps(plan_json(plan), indent=2) if args.json else format_plan(plan))
     return 0
 
@@ -163,17 +164,45 @@ def _save_image(path, frames, fps: float = 15.0):
 def _cmd_render(args) -> int:
     from pathlib import Path
 
-    from .errors import SkinmixerError
     from .gltf import read
 
     try:
-        import numpy as np
-        from PIL import Image
-
-        from viewer import render_frames
+        from skinmixer_viewer import render_frames
     except ImportError as e:
         raise SkinmixerError(f"render needs the viewer extra (pip install 'skinmixer[viewer]'): {e}") from None
     model = read(args.model)
+    clip, size, heat = _render_options(args, model)
+    log = logging.getLogger("skinmixer")
+    if args.turntable:
+        _save_image(args.output, [_render_turntable(args, model, clip, size, heat)])
+        log.info("wrote %s (turntable of %d views)", args.output, args.turntable)
+        return 0
+    out = Path(args.output)
+    if out.suffix.lower() == ".gif" or args.sequence:
+        if clip is None:
+            raise SkinmixerError("an animated GIF or an image sequence needs --clip")
+        frames = _render_clip_frames(args, model, clip, size, heat)
+        if args.sequence:
+            seq = Path(args.sequence)
+            seq.mkdir(parents=True, exist_ok=True)
+            for i, f in enumerate(frames):
+                f.save(seq / f"{out.stem}_{i:04d}.png")
+        _save_image(out, frames if out.suffix.lower() == ".gif" else frames[:1], args.fps)
+        log.info("wrote %s (%d frames)", out, len(frames))
+        return 0
+    look = dict(skinning=args.skinning, yaw=args.yaw, pitch=args.pitch, skeleton=args.skeleton, heat_joint=heat)
+    if args.time is not None and clip is not None:
+        img = _renderer(model, size, args.mode).render(clip, args.time, **look)
+    else:
+        img = render_frames(model, clip, args.frames if clip is not None else 1, size, mode=args.mode, **look)
+    _save_image(out, [img])
+    log.info("wrote %s (%dx%d)", out, img.shape[1], img.shape[0])
+    return 0
+
+
+def _render_options(args, model):
+    """What ``render`` draws: the clip (None: the rest pose), the (width, height) in pixels and the
+    joint of the weight heat map (-1: none); bad names and sizes raise SkinmixerError."""
     clip = None
     if args.clip:
         names = [c.name for c in model.clips]
@@ -192,54 +221,43 @@ def _cmd_render(args) -> int:
             from .recipe import suggest
             raise SkinmixerError(f"{args.model}: no joint {args.weights!r}{suggest(args.weights, model.skeleton.names)}")
         heat = model.skeleton.index(args.weights)
-    kw = dict(skinning=args.skinning, yaw=args.yaw, pitch=args.pitch, skeleton=args.skeleton, heat_joint=heat)
-    if args.turntable:
-        from viewer import Renderer
-        r = Renderer(model, (w, h))
-        if args.mode != "shaded":
-            r.set_mode(args.mode)
-        t0 = clip.start if clip is not None else 0.0
-        t = args.time if args.time is not None else t0
-        img = np.hstack([r.render(clip, t, args.skinning, args.yaw + 360.0 * i / args.turntable, args.pitch,
-                                  heat_joint=heat, skeleton=args.skeleton) for i in range(args.turntable)])
-        _save_image(args.output, [img])
-        logging.getLogger("skinmixer").info("wrote %s (turntable of %d views)", args.output, args.turntable)
-        return 0
-    if args.mode == "junction":
-        kw["mode"] = "junction"
-    out = Path(args.output)
-    if out.suffix.lower() == ".gif" or args.sequence:
-        if clip is None:
-            raise SkinmixerError("an animated GIF or an image sequence needs --clip")
-        from viewer import Renderer
-        from skinmixer.skinning import lbs
-        r = Renderer(model, (w, h))
-        if args.mode != "shaded":
-            r.set_mode(args.mode)
-        times = np.arange(clip.start, clip.end + 1e-9, 1.0 / args.fps) if clip.duration > 0 else np.array([clip.start])
-        pts = [lbs(model.mesh.positions, model.skin, r.matrices(clip, t)[0]) for t in times]
-        bounds = (np.min([p.min(0) for p in pts], axis=0), np.max([p.max(0) for p in pts], axis=0))
-        frames = [Image.fromarray(r.render(clip, t, args.skinning, args.yaw, args.pitch, bounds=bounds,
-                                           skeleton=args.skeleton, heat_joint=heat)) for t in times]
-        if args.sequence:
-            seq = Path(args.sequence)
-            seq.mkdir(parents=True, exist_ok=True)
-            for i, f in enumerate(frames):
-                f.save(seq / f"{out.stem}_{i:04d}.png")
-        _save_image(out, frames if out.suffix.lower() == ".gif" else frames[:1], args.fps)
-        logging.getLogger("skinmixer").info("wrote %s (%d frames)", out, len(frames))
-        return 0
-    if args.time is not None and clip is not None:
-        from viewer import Renderer
-        r = Renderer(model, (w, h))
-        if args.mode != "shaded":
-            r.set_mode(args.mode)
-        img = r.render(clip, args.time, **{k: v for k, v in kw.items() if k != "mode"})
-    else:
-        img = render_frames(model, clip, args.frames if clip is not None else 1, (w, h), **kw)
-    _save_image(out, [img])
-    logging.getLogger("skinmixer").info("wrote %s (%dx%d)", out, img.shape[1], img.shape[0])
-    return 0
+    return clip, (w, h), heat
+
+
+def _renderer(model, size, mode: str):
+    """A headless Renderer of ``size`` (width, height) drawing in ``mode`` (shaded or junction)."""
+    from skinmixer_viewer import Renderer
+
+    r = Renderer(model, size)
+    if mode != "shaded":
+        r.set_mode(mode)
+    return r
+
+
+def _render_turntable(args, model, clip, size, heat: int):
+    """``--turntable N``: N views evenly spaced around the model, side by side: (H, N * W, 3) uint8."""
+    import numpy as np
+
+    r = _renderer(model, size, args.mode)
+    t = args.time if args.time is not None else clip.start if clip is not None else 0.0
+    return np.hstack([r.render(clip, t, args.skinning, args.yaw + 360.0 * i / args.turntable, args.pitch,
+                               heat_joint=heat, skeleton=args.skeleton) for i in range(args.turntable)])
+
+
+def _render_clip_frames(args, model, clip, size, heat: int):
+    """Every frame of ``clip`` at ``--fps`` as PIL images, one camera framing them all."""
+    import numpy as np
+    from PIL import Image
+
+    from .skinning import lbs
+
+    r = _renderer(model, size, args.mode)
+    times = np.arange(clip.start, clip.end + 1e-9, 1.0 / args.fps) if clip.duration > 0 else np.array([clip.start])
+    pts = [lbs(model.mesh.positions, model.skin, r.matrices(clip, t)[0]) for t in times]
+    # Root motion would walk out of a per-frame camera: frame the union of all poses.
+    bounds = (np.min([p.min(0) for p in pts], axis=0), np.max([p.max(0) for p in pts], axis=0))
+    return [Image.fromarray(r.render(clip, t, args.skinning, args.yaw, args.pitch, bounds=bounds,
+                                     skeleton=args.skeleton, heat_joint=heat)) for t in times]
 
 
 def _cmd_view(args) -> int:
@@ -247,7 +265,7 @@ def _cmd_view(args) -> int:
     from .gltf import read
 
     try:
-        from viewer.app import run
+        from skinmixer_viewer.app import run
     except ImportError as e:
         raise SkinmixerError(f"view needs the viewer extra (pip install 'skinmixer[viewer]'): {e}") from None
     model = read(args.model)

@@ -6,7 +6,9 @@ import numpy as np
 
 from .model import Model
 from .skinning import pose
-from .topology import boundary_loops, face_components, weld_by_position
+from .geometry.components import face_components
+from .geometry.edges import weld_by_position
+from .geometry.loops import count_border_loops
 
 AXES = ("X", "Y", "Z")
 
@@ -74,7 +76,7 @@ def model_info(model: Model) -> dict:
             "vertices": mesh.n_vertices,
             "triangles": mesh.n_faces,
             "components": int(comps.max() + 1) if comps.size else 0,
-            "open_boundary_loops": boundary_loops(tris, mesh.n_vertices),
+            "open_boundary_loops": count_border_loops(tris),
             "materials": len(model.materials.materials),
             "uv_sets": len(mesh.uvs),
             "color_sets": len(mesh.colors),

@@ -2,36 +2,33 @@
 
 from __future__ import annotations
 
-import hashlib
 import logging
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
-
-from . import __version__
-from .animation import carry_morph_tracks, complete_animations, frame_times
+from .animation import carry_morph_tracks, complete_animations
+from .errors import GltfError
+from .fusion import Surface, fuse
+from .fusion import preview as surface_preview
+from .gltf import read
 from .model import Mesh, Model
-from .plan import load_models, make_plan
-from .recipe import Recipe, load_recipe, parse_recipe
-from .report import mesh_metrics, weight_metrics
-from .skinning import global_transforms, local_poses, poses
-from .surface import fuse
-from .surface import preview as surface_preview
+from .plan import Plan, make_plan
+from .recipe import Recipe, RecipeError, load_recipe, parse_recipe
+from .report import build_report
 from .transfer import transfer
 
 log = logging.getLogger("skinmixer")
-MEASURED = ("vertices", "faces", "junction_faces", "preserved_faces", "open_seam_edges", "junction_min_angle_deg",
-            "junction_quad_ratio", "components")
 
 
 @dataclass
 class Result:
-    """The mixed character and its quality report."""
+    """The mixed character, its quality report, and the plan and fused surface it came from."""
 
     model: Model
     report: dict = field(default_factory=dict)
+    plan: Plan | None = None            # the stages' data, for callers that inspect a mix
+    surface: Surface | None = None
 
 
 def _as_recipe(recipe) -> Recipe:
@@ -40,6 +37,23 @@ def _as_recipe(recipe) -> Recipe:
     if isinstance(recipe, dict):
         return parse_recipe(recipe, Path.cwd(), "<recipe>")
     return load_recipe(recipe)
+
+
+def load_models(rec: Recipe) -> dict[str, Model]:
+    """Read every model of the recipe; an unreadable file is an error naming its recipe field."""
+    models = {}
+    for name, spec in rec.models.items():
+        try:
+            models[name] = read(spec.path)
+        except GltfError as e:
+            raise RecipeError(rec.origin, f"models.{name}.path", str(e)) from None
+    return models
+
+
+def plan_recipe(recipe) -> Plan:
+    """The plan of a recipe (a Recipe, a dict or a path): its models read, then planned."""
+    rec = _as_recipe(recipe)
+    return make_plan(rec, load_models(rec))
 
 
 def _check_animations(rec: Recipe, models: dict):
@@ -94,89 +108,7 @@ def mix(recipe, stage=None, preview: bool = False, progress=None) -> Result:
     mesh = Mesh(surf.positions, surf.triangles, tr.face_material, tr.normals, tr.uvs, tr.colors, tr.morph_targets)
     model = Model(rec.name, mesh, plan.skeleton, tr.skin, clips, tr.materials)
     t = time.perf_counter()
-    anim_report = [] if preview else _animation_report(plan, surf, model)
+    report = build_report(plan, surf, tr, model, timings)
     done("report", t)
     timings["total"] = round(time.perf_counter() - t_all, 4)
-    report = {
-        "skinmixer_version": __version__,
-        "name": rec.name,
-        "inputs": {n: {"path": str(s.path), "sha256": hashlib.sha256(Path(s.path).read_bytes()).hexdigest()}
-                   for n, s in rec.models.items()},
-        "timings_s": timings,
-        "skeleton": {"joints": plan.skeleton.n_joints, "roots": int((plan.skeleton.parents < 0).sum()),
-                     "bone_map": {m: {plan.models[m].skeleton.names[j]: [plan.skeleton.names[int(tg[j])],
-                                                                          round(float(cf[j]), 6)]
-                                      for j in range(len(tg))} for m, (tg, cf) in plan.bone_maps.items()}},
-        # Stage bookkeeping first, then what report.py measures on the output itself wins.
-        "mesh": {**{k: v for k, v in surf.stats.items() if k != "timings_s"},
-                 **({} if preview else {k: v for k, v in mesh_metrics(model).items() if k in MEASURED})},
-        "surface_timings_s": surf.stats["timings_s"],
-        "weights": {**tr.stats, **weight_metrics(model)},
-        "animations": anim_report,
-    }
-    return Result(model, report)
-
-
-def _animation_report(plan, surf, model: Model) -> list[dict]:
-    """Frames, far-field error and jitter ratio of every output clip (contract 3)."""
-    out = []
-    diag = float(np.linalg.norm(np.ptp(model.mesh.positions, axis=0))) or 1.0
-    cache: dict = {}
-    for clip in model.clips:
-        src_name, clip_name = clip.name.split(".", 1)
-        src = plan.models[src_name]
-        sclip = src.clip(clip_name)
-        times = clip.tracks[0].times if clip.tracks else np.array([0.0])
-        mi = surf.models.index(src_name)
-        driven = np.array([d == src_name for d in plan.drivers])
-        # Far field: preserved vertices of the clip's model weighted only to its own joints.
-        verts = np.nonzero(surf.vertex_model == mi)[0]
-        ok = driven[model.skin.joints[verts]] | (model.skin.weights[verts] == 0)
-        verts = verts[ok.all(axis=1)]
-        err = 0.0
-        if len(verts):
-            sampled = times[:: max(1, len(times) // 6)]
-            A = poses(model, clip, sampled, vertices=verts)
-            B = poses(src, sclip, sampled, vertices=surf.vertex_source[verts])
-            for a, b in zip(A, B):
-                # Compare in the frame of the part's top joint: remove each side's rigid offset.
-                a_c, b_c = a - a.mean(0), b - b.mean(0)
-                u, _, vt = np.linalg.svd(b_c.T @ a_c)
-                rot = u @ vt
-                if np.linalg.det(rot) < 0:
-                    u[:, -1] *= -1
-                    rot = u @ vt
-                err = max(err, float(np.abs(b_c @ rot - a_c).max()) / diag)
-        out.append({"name": clip.name, "source": src_name, "frames": int(len(times)),
-                    "far_field_error": err, "jitter_ratio": _jitter_ratio(plan, model, clip, driven, diag, cache)})
-    return out
-
-
-def _jitter_ratio(plan, model, clip, driven, diag, cache: dict) -> float:
-    """Mean second difference (30 fps, over the bbox diagonal) of the global positions of the
-    joints completed from other models, in the output clip, over the same for those joints
-    in all frames of their own models' clips."""
-    others = np.nonzero(~driven)[0]
-    if not len(others) or not clip.tracks:
-        return 1.0
-    times = clip.tracks[0].times
-    T, R, S = local_poses(model.skeleton, clip, times)
-    P = global_transforms(model.skeleton, T, R, S)[:, others][:, :, :3, 3]   # (frames, joints, 3)
-    out = np.linalg.norm(np.diff(P, n=2, axis=0), axis=2).mean() / diag if len(times) > 2 else 0.0
-    vals = []
-    for k in others:
-        for o in plan.origins[k]:
-            m = plan.models[o.model]
-            if o.model not in cache:
-                cache[o.model] = []
-                for c in m.clips:
-                    tt = frame_times(c)
-                    if len(tt) >= 3:
-                        T2, R2, S2 = local_poses(m.skeleton, c, tt)
-                        cache[o.model].append(global_transforms(m.skeleton, T2, R2, S2)[:, :, :3, 3])
-            j = m.skeleton.index(o.joint)
-            vals += [np.linalg.norm(np.diff(G[:, j], n=2, axis=0), axis=1).mean() / diag for G in cache[o.model]]
-    ref = float(np.mean(vals)) if vals else 0.0
-    if ref <= 1e-12:
-        return 1.0 if out <= 1e-12 else float("inf")
-    return float(out / ref)
+    return Result(model, report, plan, surf)

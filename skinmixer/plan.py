@@ -15,25 +15,12 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import shortest_path
 
-from .errors import GltfError
-from .gltf import read
 from .model import Model, Skeleton
 from .normalize import height, normalize
+from .options import BoneMapOptions
 from .posing import apply_pose, propagate_translations, translate_joints
-from .recipe import GRAFTS, Action, JointRef, Recipe, RecipeError, base_model, check_recipe
+from .recipe import GRAFTS, Action, JointRef, Recipe, base_model, check_recipe
 from .transforms import decompose_matrix, invert_affine
-
-
-@dataclass
-class BoneMapOptions:
-    """Weights of the bone-to-bone similarity (paper section 5.1) and its injectivity bonus."""
-
-    geometric: float = 0.3
-    topological: float = 0.3
-    parametric: float = 0.3
-    valence: float = 0.1
-    bonus_unused: float = 0.5
-    bonus_uncertain: float = 0.1
 
 
 @dataclass
@@ -88,17 +75,6 @@ def _subtree(children: list[list[int]], j: int) -> list[int]:
 def _fusion_node(sk: Skeleton, a: Action) -> int:
     s = sk.index(a.source.joint)
     return int(sk.parents[s]) if a.include_parent else s
-
-
-def load_models(rec: Recipe) -> dict[str, Model]:
-    """Read every model of the recipe; an unreadable file is an error naming its recipe field."""
-    models = {}
-    for name, spec in rec.models.items():
-        try:
-            models[name] = read(spec.path)
-        except GltfError as e:
-            raise RecipeError(rec.origin, f"models.{name}.path", str(e)) from None
-    return models
 
 
 def prepare_models(rec: Recipe, raw: dict[str, Model]) -> dict[str, Model]:
@@ -373,15 +349,15 @@ def bone_map(sk: Skeleton, sk_r: Skeleton, initial: np.ndarray, options: BoneMap
     return target, conf
 
 
-def make_plan(rec: Recipe, models: dict[str, Model] | None = None, options: BoneMapOptions | None = None) -> Plan:
-    """Build the plan of a recipe (loads the models unless given, keyed by recipe name)."""
-    raw = models if models is not None else load_models(rec)
+def make_plan(rec: Recipe, raw: dict[str, Model], options: BoneMapOptions | None = None) -> Plan:
+    """Build the plan of a recipe from its models as read (keyed by recipe name); bone-map
+    ``options`` default to the recipe's ``bone_map``."""
     check_recipe(rec, {m: raw[m].skeleton for m in rec.models})
     order = _positioning_order(rec)
     prepared = position_donors(rec, prepare_models(rec, raw), order)
     kept, geom = survival(rec, prepared)
     sk_r, origins, out_of, drivers = _output_skeleton(rec, prepared, kept, order)
-    maps = {m: bone_map(prepared[m].skeleton, sk_r, out_of[m], options) for m in rec.models}
+    maps = {m: bone_map(prepared[m].skeleton, sk_r, out_of[m], options or rec.bone_map) for m in rec.models}
     return Plan(rec, prepared, sk_r, origins, kept, geom, maps, order[0], order, drivers)
 
 

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import SkinmixerError
+from .options import BoneMapOptions, Completion, FusionParams, parse_options
 
 OPS = ("replace", "attach", "remove", "detach")
 GRAFTS = ("replace", "attach")
@@ -61,20 +62,6 @@ class Action:
     index: int = 0             # position in the recipe, for messages
 
 
-@dataclass(frozen=True)
-class Completion:
-    """Options of animation completion (paper section 8.1; README "Animations").
-
-    window : weights of the neighbour frames at distance 1 and 2 in the keyframe score
-    jump_cost : Viterbi cost of leaving a candidate clip's own frame order (0: per-frame argmax)
-    crossfade : frames over which each remaining jump between keyframes is blended
-    """
-
-    window: tuple[float, float] = (0.2, 0.1)
-    jump_cost: float = 0.2
-    crossfade: int = 6
-
-
 @dataclass
 class Recipe:
     name: str
@@ -83,6 +70,8 @@ class Recipe:
     animations: str | list[tuple[str, str]] = "all"
     origin: str = "<recipe>"
     completion: Completion = field(default_factory=Completion)
+    fusion: FusionParams = field(default_factory=FusionParams)
+    bone_map: BoneMapOptions = field(default_factory=BoneMapOptions)
 
     def error(self, field_: str, message: str) -> RecipeError:
         return RecipeError(self.origin, field_, message)
@@ -114,7 +103,7 @@ def parse_recipe(data, base: Path, origin: str = "<recipe>") -> Recipe:
     """
     if not isinstance(data, dict):
         raise RecipeError(origin, "", "a recipe must be a JSON object")
-    known = {"models", "actions", "animations", "completion", "name"}
+    known = {"models", "actions", "animations", "completion", "fusion", "bone_map", "name"}
     for key in data:
         if key not in known:
             raise RecipeError(origin, key, f"unknown field (expected {', '.join(sorted(known))})")
@@ -198,28 +187,20 @@ def parse_recipe(data, base: Path, origin: str = "<recipe>") -> Recipe:
     name = data.get("name", "mix")
     if not isinstance(name, str) or not name:
         raise RecipeError(origin, "name", "must be a non-empty string")
-    rec = Recipe(name, models, actions, animations, origin, _completion(origin, data.get("completion", {})))
+    opts = {key: _options(origin, cls, data.get(key, {}), key)
+            for key, cls in (("completion", Completion), ("fusion", FusionParams), ("bone_map", BoneMapOptions))}
+    rec = Recipe(name, models, actions, animations, origin, **opts)
     _check_graph(rec)
     return rec
 
 
-def _completion(origin: str, raw) -> Completion:
-    if not isinstance(raw, dict):
-        raise RecipeError(origin, "completion", "must be an object")
-    default = Completion()
-    for key in raw:
-        if key not in ("window", "jump_cost", "crossfade"):
-            raise RecipeError(origin, f"completion.{key}", "unknown field (expected crossfade, jump_cost, window)")
-    window = raw.get("window", list(default.window))
-    if not (isinstance(window, list) and len(window) == 2 and all(_number(w) and 0 <= w <= 1 for w in window)):
-        raise RecipeError(origin, "completion.window", "must be two numbers in [0, 1] (distance 1 and 2)")
-    jump = raw.get("jump_cost", default.jump_cost)
-    if not (_number(jump) and 0 <= jump <= 10):
-        raise RecipeError(origin, "completion.jump_cost", "must be a number in [0, 10]")
-    fade = raw.get("crossfade", default.crossfade)
-    if not (isinstance(fade, int) and not isinstance(fade, bool) and 0 <= fade <= 60):
-        raise RecipeError(origin, "completion.crossfade", "must be a whole number of frames in [0, 60]")
-    return Completion((float(window[0]), float(window[1])), float(jump), fade)
+def _options(origin: str, cls, raw, key: str):
+    """One of the recipe's option objects (``completion``, ``fusion``, ``bone_map``)."""
+    try:
+        return parse_options(cls, raw, key)
+    except ValueError as e:
+        where, message = e.args[0]
+        raise RecipeError(origin, where, message) from None
 
 
 def load_recipe(path) -> Recipe:

@@ -1,61 +1,85 @@
-"""Quality metrics recomputed from an output model itself (contract 3), not from the stages'
-bookkeeping: junction faces are the faces of the material tagged ``extras.skinmixer =
-"junction"``, topology is taken after welding vertices by position, quads are the
-consecutive triangle pairs the writer keeps together."""
+"""The report of a mix (contract 3): what the stages did, and every figure measured on the
+output model by :mod:`skinmixer.metrics`."""
 
 from __future__ import annotations
 
+import hashlib
+from pathlib import Path
+
 import numpy as np
 
+from . import __version__
+from .metrics import far_field_error, jitter_ratio, model_mesh_metrics, weight_metrics
+from .metrics.mesh import face_provenance
 from .model import Model
-from .topology import border_loops, edge_counts, face_components, weld_by_position
+
+# What the fusion stage did (its facts), reported beside the measured figures.
+FUSION_FACTS = ("voxel", "grid", "loops_cut", "loops_junction", "loops_paired", "holes_opened", "fallback_caps",
+                "fallback_flipped", "quad_pairs", "remesh_ops")
 
 
-def junction_faces(model: Model) -> np.ndarray:
-    """(F,) bool faces whose material is the mix's junction material."""
-    tagged = [i for i, m in enumerate(model.materials.materials) if (m.get("extras") or {}).get("skinmixer") == "junction"]
-    return np.isin(model.mesh.face_material, tagged)
+def skeleton_section(plan) -> dict:
+    """Joint and root counts, and every model's bone map {joint: [output joint, confidence]}."""
+    sk = plan.skeleton
+    return {"joints": sk.n_joints, "roots": int((sk.parents < 0).sum()),
+            "bone_map": {m: {plan.models[m].skeleton.names[j]: [sk.names[int(tg[j])], round(float(cf[j]), 6)]
+                             for j in range(len(tg))} for m, (tg, cf) in plan.bone_maps.items()}}
 
 
-def mesh_metrics(model: Model) -> dict:
-    """Seam, manifoldness, border loops, junction angles and quad pairing of ``model``'s mesh."""
-    mesh = model.mesh
-    T = weld_by_position(mesh.positions)[mesh.triangles]
-    junction = junction_faces(model)
-    edges, counts = edge_counts(T)
-    border = {tuple(e) for e in edges[counts == 1].tolist()}
-    je = {tuple(e) for e in np.sort(T[junction][:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1).tolist()}
-    out = {
-        "vertices": mesh.n_vertices, "faces": mesh.n_faces,
-        "junction_faces": int(junction.sum()), "preserved_faces": int((~junction).sum()),
-        "open_seam_edges": len(je & border), "non_manifold_edges": int((counts > 2).sum()),
-        "boundary_loops": len(border_loops(T)),
-        "components": int(face_components(T, mesh.n_vertices).max() + 1) if mesh.n_faces else 0,
-    }
-    jt = mesh.positions[mesh.triangles[junction]]
-    if len(jt):
-        a = np.linalg.norm(jt[:, 1] - jt[:, 2], axis=1)
-        b = np.linalg.norm(jt[:, 0] - jt[:, 2], axis=1)
-        c = np.linalg.norm(jt[:, 0] - jt[:, 1], axis=1)
-        cosines = [(b * b + c * c - a * a) / np.maximum(2 * b * c, 1e-30), (a * a + c * c - b * b) / np.maximum(2 * a * c, 1e-30),
-                   (a * a + b * b - c * c) / np.maximum(2 * a * b, 1e-30)]
-        ang = np.degrees(np.arccos(np.clip(np.max(cosines, axis=0), -1, 1)))
-        out["junction_min_angle_deg"] = {"p5": float(np.percentile(ang, 5)), "median": float(np.median(ang))}
-        idx = np.nonzero(junction)[0]
-        pairs = 0
-        k = 0
-        while k + 1 < len(idx):
-            f0, f1 = idx[k], idx[k + 1]
-            if f1 == f0 + 1 and len(set(T[f0]) & set(T[f1])) == 2:
-                pairs += 1
-                k += 2
-            else:
-                k += 1
-        out["junction_quad_ratio"] = 2.0 * pairs / len(idx)
+def mesh_section(plan, surf, model: Model) -> dict:
+    """The stage's facts and the mesh metrics of the output (contract 3's ``mesh``)."""
+    if surf.facts.get("preview"):
+        return {"preview": True, "vertices": model.mesh.n_vertices, "faces": model.mesh.n_faces,
+                "preserved_faces": model.mesh.n_faces, "junction_faces": 0, "open_seam_edges": None}
+    facts = {k: surf.facts[k] for k in FUSION_FACTS if k in surf.facts}
+    inputs = {n: plan.models[n].mesh for n in surf.models}
+    return {**facts, **model_mesh_metrics(model, inputs, surf.facts["voxel"], plan.recipe.fusion)}
+
+
+def animation_section(plan, surf, model: Model) -> list[dict]:
+    """Frames, far-field error and jitter ratio of every output clip (contract 3)."""
+    out = []
+    diag = float(np.linalg.norm(np.ptp(model.mesh.positions, axis=0))) or 1.0
+    names = list(surf.models)
+    fm, fs = face_provenance(model.mesh.positions, model.mesh.triangles, [plan.models[n].mesh for n in names])
+    cache: dict = {}
+    for clip in model.clips:
+        src_name, clip_name = clip.name.split(".", 1)
+        src = plan.models[src_name]
+        mi = names.index(src_name)
+        # Output vertices copied verbatim from the clip's model, and their source vertices.
+        faces = np.nonzero(fm == mi)[0]
+        verts, first = np.unique(model.mesh.triangles[faces].ravel(), return_index=True)
+        src_verts = src.mesh.triangles[fs[faces]].ravel()[first]
+        source_joint = -np.ones(plan.skeleton.n_joints, dtype=np.int64)
+        for k, origins in enumerate(plan.origins):
+            mine = [o for o in origins if o.model == src_name]
+            if plan.drivers[k] == src_name and mine:
+                source_joint[k] = src.skeleton.index(mine[0].joint)
+        times = clip.tracks[0].times if clip.tracks else np.array([0.0])
+        out.append({"name": clip.name, "source": src_name, "frames": int(len(times)),
+                    "far_field_error": far_field_error(model, clip, src, src.clip(clip_name), source_joint, verts,
+                                                       src_verts, diag),
+                    "jitter_ratio": jitter_ratio(plan, model, clip, source_joint >= 0, diag, cache)})
     return out
 
 
-def weight_metrics(model: Model) -> dict:
-    """Influence count and weight-sum error of the skin."""
-    w = model.skin.weights
-    return {"max_influences": int((w > 0).sum(axis=1).max()), "max_sum_error": float(np.abs(w.sum(axis=1) - 1).max())}
+def build_report(plan, surf, transferred, model: Model, timings: dict) -> dict:
+    """The whole report of a mix; ``timings`` are the pipeline's per-stage seconds."""
+    rec = plan.recipe
+    preview = bool(surf.facts.get("preview"))
+    inputs = {n: plan.models[n] for n in surf.models}
+    maps = {n: plan.bone_maps[n][0] for n in surf.models}
+    return {
+        "skinmixer_version": __version__,
+        "name": rec.name,
+        "inputs": {n: {"path": str(s.path), "sha256": hashlib.sha256(Path(s.path).read_bytes()).hexdigest()}
+                   for n, s in rec.models.items()},
+        "timings_s": timings,
+        "skeleton": skeleton_section(plan),
+        "mesh": mesh_section(plan, surf, model),
+        "surface_timings_s": surf.facts["timings_s"],
+        "weights": {**weight_metrics(model, inputs, maps),
+                    "fallback_vertices": transferred.stats["fallback_vertices"]},
+        "animations": [] if preview else animation_section(plan, surf, model),
+    }

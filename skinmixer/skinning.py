@@ -119,11 +119,21 @@ def lbs(positions: np.ndarray, skin: Skin, M: np.ndarray) -> np.ndarray:
     return np.einsum("vij,vj->vi", blend[:, :3, :3], positions) + blend[:, :3, 3]
 
 
-def _dual_quaternions(M: np.ndarray):
-    """Rotation quaternion, translation quaternion and stretch of (J, 4, 4) affine matrices.
+def dual_quaternions(M: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Dual quaternion and stretch of each skinning matrix, as DQS blends them.
 
-    ``A = R @ U`` (polar decomposition), so scale / shear ``U`` applies in bind space
-    before the rigid part, as in Kavan et al. 2007, section 4.
+    The upper 3x3 block splits as ``A = R @ U`` (polar decomposition), so the scale / shear
+    ``U`` applies in bind space before the rigid part, as in Kavan et al. 2007, section 4.
+
+    Parameters
+    ----------
+    M : (J, 4, 4) affine skinning matrices
+
+    Returns
+    -------
+    qr : (J, 4) unit rotation quaternions of ``R``, (x, y, z, w)
+    qd : (J, 4) dual parts, ``0.5 * t * qr`` with ``t`` the translation as a pure quaternion
+    stretch : (J, 3, 3) ``U``, applied to bind-space positions before the rotation
     """
     A = M[:, :3, :3]
     u, _, vt = np.linalg.svd(A)
@@ -146,7 +156,7 @@ def dqs(positions: np.ndarray, skin: Skin, M: np.ndarray) -> np.ndarray:
     the hemisphere of the vertex's strongest influence before blending, so blends never
     take the long way round.
     """
-    qr, qd, stretch = _dual_quaternions(M)
+    qr, qd, stretch = dual_quaternions(M)
     j, w = skin.joints, skin.weights
     r, d = qr[j], qd[j]                                   # (V, K, 4)
     sign = np.where(np.sum(r * r[:, :1], axis=-1) < 0, -1.0, 1.0)

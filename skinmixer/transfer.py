@@ -22,9 +22,9 @@ from scipy.spatial import cKDTree
 
 from .model import Materials, MorphTarget, Skin
 from .plan import Plan
-from .surface import Surface
+from .fusion import Surface
 from .textures import BaseColor
-from .topology import vertex_normals as _vertex_normals
+from .geometry.normals import vertex_normals
 
 MAX_INFLUENCES = 4
 
@@ -78,7 +78,7 @@ def _blend_factors(s: Surface) -> np.ndarray:
     where no input is present, the nearest input wins."""
     j = s.junction
     valid = j.face >= 0
-    h = s.stats.get("voxel", 1.0)
+    h = s.facts.get("voxel", 1.0)
     p = np.where(valid, j.pres / (np.abs(np.where(valid, j.dist, 0.0)) + 0.5 * h) ** 2, 0.0)
     tot = p.sum(axis=0)
     alpha = np.where(tot > 1e-9, p / np.where(tot > 1e-9, tot, 1.0), 0.0)
@@ -181,7 +181,7 @@ def transfer(plan: Plan, s: Surface) -> Transferred:
             ref = cap_weights(remapped[n][s.vertex_source[sel]]).dense(J)
             l1 = max(l1, float(np.abs(Skin(skin.joints[sel], skin.weights[sel]).dense(J) - ref).sum(axis=1).max()))
     # Normals: the sources' on preserved vertices, recomputed on the junction.
-    normals = _vertex_normals(s.positions, s.triangles)
+    normals = vertex_normals(s.positions, s.triangles)
     for mi, n in enumerate(s.models):
         src = plan.models[n].mesh
         sel = s.vertex_model == mi

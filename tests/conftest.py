@@ -47,6 +47,13 @@ def mixed(name: str):
     return mix(real_mix(name))
 
 
+@functools.lru_cache(maxsize=None)
+def mixed_sample(name: str):
+    """``skinmixer.mix`` of ``sample_assets/<name>.mix.json``, computed once per session."""
+    from skinmixer.pipeline import mix
+    return mix(ROOT / "sample_assets" / f"{name}.mix.json")
+
+
 def real_mix(name: str) -> dict:
     """The recipe of one of REAL_MIXES, every clip completed; skips without the real assets."""
     models, actions = REAL_MIXES[name]

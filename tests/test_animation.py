@@ -1,10 +1,12 @@
 """Clip transfer to the output skeleton (paper section 8, first part)."""
 
+import copy
+
 import numpy as np
 import pytest
 
-from conftest import ROOT, real_mix
-from skinmixer.animation import frame_times
+from conftest import ROOT, mixed, mixed_sample
+from skinmixer.animation import frame_times, world_aligned_rotation
 from skinmixer.pipeline import mix
 from skinmixer.model import Clip, Track
 from skinmixer.normalize import free_mask
@@ -22,32 +24,17 @@ def test_frame_times_cover_the_clip_at_30_fps():
     assert len(frame_times(single)) == 1
 
 
-def _mix_keeping_plan(recipe):
-    """Run the whole mix and return (result, plan); the plan is caught at the report step."""
-    res = {}
-    import skinmixer.pipeline as M
-    orig = M._animation_report
-
-    def keep(plan, surf, model):
-        res["plan"] = plan
-        return orig(plan, surf, model)
-    M._animation_report = keep
-    try:
-        r = mix(recipe)
-    finally:
-        M._animation_report = orig
-    return r, res["plan"]
-
-
 @pytest.fixture(scope="module")
 def centaur():
-    return _mix_keeping_plan(SAMPLES / "centaur.mix.json")
+    r = mixed_sample("centaur")
+    return r, r.plan
 
 
 @pytest.fixture(scope="module")
 def real_centaur():
     """The issue's centaur: mannequiny's torso on the fox, every clip of both."""
-    return _mix_keeping_plan(real_mix("centaur"))
+    r = mixed("centaur")
+    return r, r.plan
 
 
 def test_every_clip_is_completed(centaur):
@@ -59,29 +46,50 @@ def test_every_clip_is_completed(centaur):
 
 
 def _assert_own_bones_exact(r, plan):
-    """Bones driven by the clip's own model carry exactly its local rotations at every frame."""
+    """Bones driven by the clip's own model carry exactly its local rotations at every frame,
+    and the top of a grafted part (the fused joint) its world-aligned local rotation."""
     for out_clip in r.model.clips:
         src_name, clip_name = out_clip.name.split(".", 1)
         src = plan.models[src_name]
-        sclip = src.clip(clip_name)
         free = free_mask(src)
         times = out_clip.tracks[0].times
-        _, R, _ = local_poses(src.skeleton, sclip, times)
+        _, R, _ = local_poses(src.skeleton, src.clip(clip_name), times)
         _, Ro, _ = local_poses(r.model.skeleton, out_clip, times)
         checked = 0
         for k, origins in enumerate(plan.origins):
             p = r.model.skeleton.parents[k]
             mine = [o for o in origins if o.model == src_name]
-            if plan.drivers[k] != src_name or p < 0 or plan.drivers[p] != src_name:
+            if plan.drivers[k] != src_name or p < 0:
                 continue
             j = src.skeleton.index(mine[0].joint)
             jp = src.skeleton.parents[j]
-            if not free[j] or jp < 0 or not free[jp]:
+            if plan.drivers[p] != src_name:          # the fused joint: world-aligned rotation
+                ours, theirs = world_aligned_rotation(r.model, k, Ro[:, k]), world_aligned_rotation(src, j, R[:, j])
+            elif free[j] and jp >= 0 and free[jp]:
+                ours, theirs = Ro[:, k], R[:, j]
+            else:
                 continue
-            dots = np.abs(np.sum(R[:, j] * Ro[:, k], axis=1))
+            dots = np.abs(np.sum(ours * theirs, axis=1))
             assert np.allclose(dots, 1.0, atol=1e-6), (out_clip.name, r.model.skeleton.names[k])
             checked += 1
         assert checked > 5
+
+
+def test_a_frozen_part_top_fails_the_exactness_check():
+    """The check must see the top joint of a grafted part: frozen at identity in every clip
+    (the bird's flapping wing roots on the winged humanoid), it fails."""
+    r = mixed_sample("winged_humanoid")
+    _assert_own_bones_exact(r, r.plan)
+    frozen = copy.deepcopy(r)
+    sk, drivers = r.model.skeleton, r.plan.drivers
+    tops = [k for k in range(sk.n_joints) if sk.parents[k] >= 0 and drivers[k] != drivers[sk.parents[k]]]
+    assert tops
+    for clip in frozen.model.clips:
+        for t in clip.tracks:
+            if t.joint in tops and t.path == "rotation":
+                t.values = np.tile([0.0, 0, 0, 1], (len(t.times), 1))
+    with pytest.raises(AssertionError):
+        _assert_own_bones_exact(frozen, r.plan)
 
 
 def test_own_bones_keep_the_source_local_rotations(centaur):

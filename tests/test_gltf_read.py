@@ -68,7 +68,7 @@ def test_fox_non_indexed_is_welded():
     assert m.mesh.n_vertices < 1728           # 1728 unwelded corners
     assert m.mesh.n_faces == 576
     # Welded mesh is closed: every edge used by exactly two triangles.
-    from skinmixer.topology import edge_counts, weld_by_position
+    from skinmixer.geometry.edges import edge_counts, weld_by_position
     _, counts = edge_counts(weld_by_position(m.mesh.positions)[m.mesh.triangles])
     assert (counts == 2).all()
 

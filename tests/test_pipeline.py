@@ -11,7 +11,7 @@ from scipy.spatial import cKDTree
 from conftest import REAL_MIXES, ROOT, assert_valid, mixed
 from skinmixer import mix, save
 from skinmixer.gltf import read
-from skinmixer.report import mesh_metrics
+from skinmixer.metrics import model_mesh_metrics, weight_metrics
 from skinmixer.skinning import pose
 
 SAMPLE_RECIPES = sorted(p.name[:-len(".mix.json")] for p in (ROOT / "sample_assets").glob("*.mix.json"))
@@ -53,10 +53,35 @@ def test_report_is_within_the_stage_bounds(written):
     # Animations: every input clip completed, the clip's own far field exact.
     assert len(rep["animations"]) == len(r.model.clips) > 0
     assert max(a["far_field_error"] for a in rep["animations"]) < 1e-5
-    # The figures hold on the written file itself, not only in the stages' bookkeeping.
-    back = mesh_metrics(read(path))
-    assert back["open_seam_edges"] == 0 and back["faces"] == m["faces"]
-    assert back["junction_faces"] == m["junction_faces"]
+
+
+def test_report_figures_hold_on_the_written_file_and_match_the_stage(written):
+    """The mesh and weight figures, measured again on the glb as read back, are the report's;
+    and they agree with what the stages say they did (a wrong metric or a wrong stage fails)."""
+    r, path = written
+    m, s, plan = r.report["mesh"], r.surface, r.plan
+    back = read(path)
+    inputs = {n: plan.models[n].mesh for n in s.models}
+    again = model_mesh_metrics(back, inputs, s.facts["voxel"], plan.recipe.fusion)
+    for key, value in again.items():
+        if isinstance(value, dict):
+            # The edge ratio's target is the nearest seam vertex's edge length: at a border
+            # edge's midpoint both ends are nearest, and float32 rounding picks either.
+            rel = 0.05 if key == "junction_edge_ratio" else 1e-3
+            for k, v in value.items():
+                assert v == pytest.approx(m[key][k], rel=rel, abs=1e-3), (key, k)
+        else:
+            assert value == m[key], key
+    # Independent facts of the fusion stage.
+    assert m["preserved_faces"] == m["preserved_faces_verbatim"] == int((s.face_model >= 0).sum())
+    assert m["junction_faces"] == int((s.face_model < 0).sum())
+    assert m["junction_quad_ratio"] >= 2 * s.facts["quad_pairs"] / m["junction_faces"] - 1e-12
+    assert m["loops_paired"] + m["holes_opened"] >= m["loops_cut"]
+    assert m["vertices"] == len(s.positions) and m["faces"] == len(s.triangles)
+    # Weights, on the file: float32 rounding only.
+    w = weight_metrics(back, {n: plan.models[n] for n in s.models}, {n: plan.bone_maps[n][0] for n in s.models})
+    assert w["max_influences"] == r.report["weights"]["max_influences"] <= 4
+    assert w["preserved_weight_l1"] < 1e-6
 
 
 def test_blender_imports_it_with_every_clip(written, tmp_path):

@@ -7,7 +7,9 @@ import pytest
 
 from conftest import ASSETS, ROOT, asset
 from skinmixer.cli import main
-from skinmixer.plan import BoneMapOptions, make_plan
+from skinmixer.options import BoneMapOptions
+from skinmixer.pipeline import load_models
+from skinmixer.plan import make_plan
 from skinmixer.recipe import parse_recipe
 
 SAMPLES = ROOT / "sample_assets"
@@ -17,7 +19,8 @@ def _plan(models: dict, actions: list, **kw):
     asset("fox")   # skip without the real assets
     spec = {k: ({"path": str(ASSETS / f"{v}.glb")} if isinstance(v, str) else
                 dict(v[1], path=str(ASSETS / f"{v[0]}.glb"))) for k, v in models.items()}
-    return make_plan(parse_recipe({"models": spec, "actions": actions}, ROOT, "test"), **kw)
+    rec = parse_recipe({"models": spec, "actions": actions, **kw.pop("recipe", {})}, ROOT, "test")
+    return make_plan(rec, load_models(rec), **kw)
 
 
 def _map(plan, model, joint):
@@ -84,7 +87,7 @@ def test_three_model_composite_on_samples():
                             {"op": "attach", "target": "human:spine_03", "source": "bird:wing_01.l", "include_parent": True},
                             {"op": "attach", "target": "human:spine_03", "source": "bird:wing_01.r", "include_parent": True},
                             {"op": "attach", "target": "human:pelvis", "source": "dog:tail_01"}]}, SAMPLES, "t")
-    p = make_plan(rec)
+    p = make_plan(rec, load_models(rec))
     assert p.skeleton.n_joints == 27 + 4 + 4 + 3
     chest = p.skeleton.index("spine_03")
     assert {o.model for o in p.origins[chest]} == {"human", "bird"}
@@ -108,6 +111,11 @@ def test_options_change_the_map(centaur):
               [{"op": "replace", "target": "fox:b_Neck_04", "source": "human:spine_01"}],
               options=BoneMapOptions(geometric=0, topological=1, parametric=0, valence=0))
     assert _map(p, "fox", "b_Head_05")[0] == "spine_02"      # topology alone picks the nearest joint
+    # The same options from the recipe's "bone_map" object.
+    q = _plan({"fox": ("fox", {"scale": 0.01}), "human": "mannequiny"},
+              [{"op": "replace", "target": "fox:b_Neck_04", "source": "human:spine_01"}],
+              recipe={"bone_map": {"geometric": 0, "topological": 1, "parametric": 0, "valence": 0}})
+    assert _map(q, "fox", "b_Head_05")[0] == "spine_02"
 
 
 def test_plan_json_and_cli(capsys):

@@ -5,6 +5,7 @@ import numpy as np
 from conftest import ROOT
 from skinmixer.gltf import read
 from skinmixer.normalize import normalize
+from skinmixer.pipeline import load_models
 from skinmixer.plan import _positioning_order, make_plan, position_donors, prepare_models
 from skinmixer.posing import _tree_laplacian, apply_pose, propagate_translations
 from skinmixer.recipe import parse_recipe
@@ -81,6 +82,7 @@ def test_pose_rotates_and_becomes_rest():
 
 
 def test_mermaid_plan_uses_the_pose():
-    p = make_plan(parse_recipe(__import__("json").loads((SAMPLES / "mermaid.mix.json").read_text()), SAMPLES, "m"))
+    rec = parse_recipe(__import__("json").loads((SAMPLES / "mermaid.mix.json").read_text()), SAMPLES, "m")
+    p = make_plan(rec, load_models(rec))
     fish = p.models["fish"].skeleton
     assert fish.bind_matrices[fish.index("head"), 1, 3] > fish.bind_matrices[fish.index("tail_04"), 1, 3]

@@ -7,7 +7,7 @@ import pytest
 
 from conftest import ROOT
 from skinmixer.cli import main
-from skinmixer.plan import make_plan
+from skinmixer.pipeline import plan_recipe
 from skinmixer.recipe import RecipeError, inline_recipe, load_recipe, parse_recipe
 
 SAMPLES = ROOT / "sample_assets"
@@ -35,7 +35,7 @@ def test_inline_form_matches_file_form(tmp_path):
                            attach=["humanoid:pelvis=quadruped:tail_01"], scale=["quadruped=auto"])
     assert inline.actions[0].op == "attach" and str(inline.actions[0].target) == "humanoid:pelvis"
     assert inline.models["quadruped"].scale == "auto"
-    plan = make_plan(inline)
+    plan = plan_recipe(inline)
     assert plan.skeleton.n_joints == 27 + 4 - 1
 
 
@@ -84,7 +84,7 @@ def test_bad_recipe_one_line_exit_2(tmp_path, name, capsys):
     data, expected = BAD.get(name) or BAD_JOINTS[name]
     p = _write(tmp_path, data)
     with pytest.raises(RecipeError) as e:
-        make_plan(load_recipe(p))
+        plan_recipe(p)
     assert expected in str(e.value) and str(p) in str(e.value), str(e.value)
     assert main(["plan", str(p)]) == 2
     err = capsys.readouterr().err
@@ -108,7 +108,7 @@ def test_parse_keeps_fields():
 
 
 def test_completion_options_are_parsed_and_checked():
-    from skinmixer.recipe import Completion
+    from skinmixer.options import Completion
     base = {"models": {"a": "a.glb", "b": "b.glb"}, "actions": [{"op": "attach", "target": "a:x", "source": "b:y"}]}
     assert parse_recipe(base, Path(".")).completion == Completion()
     r = parse_recipe(dict(base, completion={"window": [0.5, 0], "jump_cost": 0, "crossfade": 0}), Path("."))
@@ -119,3 +119,30 @@ def test_completion_options_are_parsed_and_checked():
         with pytest.raises(RecipeError) as e:
             parse_recipe(dict(base, completion=bad), Path("."), "r.mix.json")
         assert e.value.field == field_ and str(e.value).startswith("r.mix.json: " + field_)
+
+
+def test_fusion_and_bone_map_options_are_parsed_and_checked():
+    from skinmixer.options import BoneMapOptions, FusionParams
+    base = {"models": {"a": "a.glb", "b": "b.glb"}, "actions": [{"op": "attach", "target": "a:x", "source": "b:y"}]}
+    r = parse_recipe(base, Path("."))
+    assert r.fusion == FusionParams() and r.bone_map == BoneMapOptions()
+    r = parse_recipe(dict(base, fusion={"trim": 2, "max_grid_cells": 10000}, bone_map={"valence": 0.5}), Path("."))
+    assert r.fusion.trim == 2.0 and r.fusion.max_grid_cells == 10000 and r.fusion.agree == FusionParams().agree
+    assert r.bone_map.valence == 0.5
+    for key, bad, field_ in [("fusion", {"trim": 0}, "fusion.trim"), ("fusion", {"trim": "big"}, "fusion.trim"),
+                             ("fusion", {"max_grid_cells": 1.5}, "fusion.max_grid_cells"),
+                             ("fusion", {"voxel": 1}, "fusion.voxel"), ("fusion", [], "fusion"),
+                             ("bone_map", {"geometric": -1}, "bone_map.geometric"),
+                             ("bone_map", {"geometric": float("nan")}, "bone_map.geometric")]:
+        with pytest.raises(RecipeError) as e:
+            parse_recipe(dict(base, **{key: bad}), Path("."), "r.mix.json")
+        assert e.value.field == field_ and str(e.value).startswith("r.mix.json: " + field_)
+        assert "\n" not in str(e.value)
+
+
+def test_every_option_is_documented_in_the_readme():
+    from skinmixer.options import BoneMapOptions, Completion, FusionParams, options_reference
+    readme = (ROOT / "README.md").read_text()
+    for cls in (FusionParams, BoneMapOptions, Completion):
+        for name, default, _ in options_reference(cls):
+            assert f"`{name}`" in readme, f"README's recipe reference lacks {cls.__name__}.{name}"

@@ -1,19 +1,31 @@
-"""Metrics recomputed from the written output agree with the stages' own figures."""
+"""The report (contract 3): the stage's facts beside the figures measured on the output."""
 
-from conftest import ROOT
-from skinmixer import mix, save
-from skinmixer.gltf import read
-from skinmixer.report import mesh_metrics, weight_metrics
+import json
+
+from conftest import ROOT, mixed_sample
+from skinmixer import mix
+from skinmixer.report import FUSION_FACTS
 
 
-def test_metrics_from_the_written_glb(tmp_path):
-    r = mix(ROOT / "sample_assets" / "centaur.mix.json")
-    save(r.model, tmp_path / "c.glb")
-    back = read(tmp_path / "c.glb")
-    m = mesh_metrics(back)
-    assert m["open_seam_edges"] == 0
-    assert m["junction_faces"] == r.report["mesh"]["junction_faces"] > 0
-    assert m["faces"] == r.report["mesh"]["faces"]
-    assert abs(m["junction_quad_ratio"] - r.report["mesh"]["junction_quad_ratio"]) < 1e-9
-    w = weight_metrics(back)
-    assert w["max_influences"] <= 4 and w["max_sum_error"] < 1e-6
+def test_report_holds_the_contract_keys_and_the_stage_facts():
+    r = mixed_sample("centaur")
+    rep = json.loads(json.dumps(r.report))                 # plain JSON
+    assert {"skinmixer_version", "inputs", "timings_s", "skeleton", "mesh", "weights", "animations"} <= set(rep)
+    m = rep["mesh"]
+    for key in ("vertices", "faces", "preserved_faces", "junction_faces", "open_seam_edges", "non_manifold_edges_added",
+                "boundary_loops_in", "boundary_loops_out", "junction_edge_ratio", "junction_min_angle_deg",
+                "junction_quad_ratio"):
+        assert key in m, key
+    assert set(FUSION_FACTS) <= set(m)
+    assert m["quad_pairs"] == r.surface.facts["quad_pairs"] and m["voxel"] == r.surface.facts["voxel"]
+    assert {"max_influences", "max_sum_error", "preserved_weight_l1"} <= set(rep["weights"])
+    assert {"total", "surface", "report"} <= set(rep["timings_s"])
+    for a in rep["animations"]:
+        assert {"name", "source", "frames", "far_field_error", "jitter_ratio"} <= set(a)
+
+
+def test_preview_report_says_so_and_measures_nothing_it_did_not_do():
+    r = mix(ROOT / "sample_assets" / "centaur.mix.json", preview=True)
+    m = r.report["mesh"]
+    assert m["preview"] is True and m["junction_faces"] == 0 and m["open_seam_edges"] is None
+    assert m["faces"] == r.model.mesh.n_faces and r.report["animations"] == []

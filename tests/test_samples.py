@@ -10,7 +10,7 @@ from skinmixer.gltf import read
 from skinmixer.info import model_info
 from skinmixer.samples import RECIPES, generate
 from skinmixer.skinning import pose
-from skinmixer.topology import edge_counts, weld_by_position
+from skinmixer.geometry.edges import edge_counts, weld_by_position
 
 SAMPLES = ROOT / "sample_assets"
 NAMES = ["humanoid", "quadruped", "dolphin", "bird"]

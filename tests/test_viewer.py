@@ -18,7 +18,7 @@ SIZE = (192, 192)
 
 def _ctx():
     pytest.importorskip("moderngl")
-    from viewer.context import headless
+    from skinmixer_viewer.context import headless
     try:
         return headless()
     except RuntimeError as e:
@@ -38,7 +38,7 @@ def _read(name):
 @pytest.mark.parametrize("skinning", ["lbs", "dqs"])
 def test_gpu_matches_cpu(ctx, skinning):
     from skinmixer.skinning import pose
-    from viewer import Renderer
+    from skinmixer_viewer import Renderer
     for name, clip, t in (("humanoid", "walk", 0.3), ("bird", "flap", 0.5)):
         m = _read(name)
         r = Renderer(m, (64, 64), ctx=ctx)
@@ -72,7 +72,7 @@ def _bent_cylinder():
 
 
 def test_dqs_elbow_keeps_volume(ctx):
-    from viewer import Renderer
+    from skinmixer_viewer import Renderer
     m = _bent_cylinder()
     r = Renderer(m, (64, 64), ctx=ctx)
     elbow = np.abs(m.mesh.positions[m.mesh.triangles.reshape(-1), 0] - 1.0) < 1e-9
@@ -109,7 +109,7 @@ def _model(name):
 
 
 def _render(ctx, case, defines=None, cache={}):
-    from viewer import Renderer
+    from skinmixer_viewer import Renderer
     name, clip, t, kind, mode = GOLDEN_CASES[case]
     if name not in cache:
         cache[name] = _model(name)
@@ -226,9 +226,28 @@ def test_osmesa_fallback_matches_egl(ctx):
     import ctypes.util
     if ctypes.util.find_library("OSMesa") is None:
         pytest.skip("libOSMesa not installed (apt-get install libosmesa6); .ci/run installs it")
-    from viewer.context import _osmesa
-    from viewer import Renderer
+    from skinmixer_viewer import Renderer
+    from skinmixer_viewer.context import _osmesa
     m = _read("humanoid")
     a = Renderer(m, (96, 96), ctx=ctx).render("walk", 0.2)
     b = Renderer(m, (96, 96), ctx=_osmesa()).render("walk", 0.2)
     assert _differs(a, b) <= 0.001
+
+
+def test_installed_names(tmp_path):
+    """viewer/ and shaders/ install as skinmixer_viewer and skinmixer_shaders, never as bare top-level
+    names; setuptools' find cannot rename, so pyproject lists the packages and must name every
+    skinmixer subpackage (an editable install would hide a missing one, a wheel would lack it)."""
+    import subprocess
+    tomllib = pytest.importorskip("tomllib")
+    tool = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+    assert tool["package-dir"] == {"skinmixer_viewer": "viewer", "skinmixer_shaders": "shaders"}
+    folders = {".".join(p.parent.relative_to(ROOT).parts) for p in (ROOT / "skinmixer").rglob("*.py")
+               if "__pycache__" not in p.parts}
+    assert set(tool["packages"]) == folders | {"skinmixer_viewer", "skinmixer_shaders"}
+    # Outside the repo, so the checkout's own folders are not on sys.path.
+    code = ("import importlib.util as u, skinmixer_shaders, skinmixer_viewer; "
+            "print(u.find_spec('viewer'), u.find_spec('shaders'), '#version' in skinmixer_shaders.source('shade.frag'))")
+    r = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["None", "None", "True"]

@@ -12,9 +12,9 @@ from __future__ import annotations
 import numpy as np
 
 from skinmixer.model import Model
-from skinmixer.skinning import _dual_quaternions, global_transforms, local_poses, skinning_matrices
+from skinmixer.skinning import dual_quaternions, global_transforms, lbs, local_poses, skinning_matrices
 from skinmixer.textures import BaseColor, srgb_to_linear
-from shaders import source
+from skinmixer_shaders import source
 
 from .context import headless
 
@@ -137,7 +137,7 @@ class Renderer:
         if kind == "lbs":
             tex[:, :3] = M[:, :3, :4]
         else:
-            qr, qd, stretch = _dual_quaternions(M)
+            qr, qd, stretch = dual_quaternions(M)
             tex[:, 0], tex[:, 1] = qr, qd
             tex[:, 2:5, :3] = stretch
         self.bones.write(tex.tobytes())
@@ -159,7 +159,6 @@ class Renderer:
         """(H, W, 3) uint8 image; ``bounds`` (lo, hi) frames the camera (default: this pose's bbox)."""
         M, G = self.matrices(clip, time)
         self._upload(M, skinning)
-        from skinmixer.skinning import lbs
         if bounds is None:
             p = lbs(self.model.mesh.positions, self.model.skin, M)
             bounds = (p.min(0), p.max(0))
@@ -213,7 +212,6 @@ def render_frames(model: Model, clip=None, frames: int = 1, size=(512, 512), ski
     if isinstance(clip, str):
         clip = model.clip(clip)
     times = [0.0] if clip is None else list(np.linspace(clip.start, clip.end, frames)) if frames > 1 else [clip.start]
-    from skinmixer.skinning import lbs
     pts = [lbs(model.mesh.positions, model.skin, r.matrices(clip, t)[0]) for t in times]
     # Root motion would walk out of frame: frame the union of all poses.
     bounds = (np.min([p.min(0) for p in pts], axis=0), np.max([p.max(0) for p in pts], axis=0))

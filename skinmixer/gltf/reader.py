@@ -32,7 +32,7 @@ from ..transforms import decompose_matrix, invert_affine, quat_mul, quat_normali
 from .accessors import FLOAT, read_accessor
 from .document import Document, load_document, resolve_uri
 from .scene import NodeGraph, read_nodes
-from ..topology import vertex_normals as _vertex_normals
+from ..geometry.normals import vertex_normals as _vertex_normals
 
 log = logging.getLogger("skinmixer.gltf")
 

@@ -16,7 +16,7 @@ import numpy as np
 from ..model import Clip, Materials, Mesh, Model, Skin
 from .boxmodel import Builder
 from .rig import Rig, heat_weights
-from ..topology import vertex_normals as _vertex_normals
+from ..geometry.normals import vertex_normals as _vertex_normals
 
 
 @dataclass

@@ -13,8 +13,8 @@ def contact_sheet(models: list[Model], path, tile: int = 220, per_row: int = 4) 
     """Write a PNG: one row per model, its rest pose then the frame at 37 % of each clip."""
     from PIL import Image, ImageDraw
 
-    from viewer import Renderer
-    from viewer.context import headless
+    from skinmixer_viewer import Renderer
+    from skinmixer_viewer.context import headless
 
     ctx = headless()
     rows = []

@@ -22,6 +22,10 @@ import igl
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ..geometry.barycentric import barycentric
+from ..recipe import GRAFTS
+from .presence import ModelPresence
+
 FULL, NONE = 0.999, 0.001
 
 
@@ -54,21 +58,6 @@ class Samples:
     face: np.ndarray
     bary: np.ndarray
 
-
-def barycentric(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """(Q, 3) barycentric coordinates of points p (Q, 3) in triangles (a, b, c) (each (Q, 3))."""
-    v0, v1, v2 = b - a, c - a, p - a
-    d00 = (v0 * v0).sum(1)
-    d01 = (v0 * v1).sum(1)
-    d11 = (v1 * v1).sum(1)
-    d20 = (v2 * v0).sum(1)
-    d21 = (v2 * v1).sum(1)
-    den = d00 * d11 - d01 * d01
-    den = np.where(np.abs(den) > 1e-30, den, 1e-30)
-    v = (d11 * d20 - d01 * d21) / den
-    w = (d00 * d21 - d01 * d20) / den
-    bc = np.clip(np.stack([1 - v - w, v, w], axis=1), 0, 1)
-    return bc / np.maximum(bc.sum(1, keepdims=True), 1e-30)
 
 
 def sample(fields: list[ModelField], Q: np.ndarray, band: float | None = None) -> Samples:
@@ -165,3 +154,33 @@ def grid(lo: np.ndarray, hi: np.ndarray, h: float, max_cells: int = 1_500_000):
     gx, gy, gz = np.meshgrid(*xs, indexing="ij")
     pts = np.stack([gx.ravel(order="F"), gy.ravel(order="F"), gz.ravel(order="F")], axis=1)
     return pts, tuple(int(d) for d in dims), h
+
+
+def relations(actions, names: list[str]) -> tuple[np.ndarray, np.ndarray]:
+    """(M, M) bool ``union`` (joined by attach or a union replace: ``min``) and ``linked``
+    (joined by any graft) between the models ``names``, from a recipe's actions."""
+    idx = {n: i for i, n in enumerate(names)}
+    U = np.zeros((len(names), len(names)), dtype=bool)
+    L = np.zeros_like(U)
+    for a in actions:
+        if a.op in GRAFTS:
+            i, j = idx[a.target.model], idx[a.source.model]
+            L[i, j] = L[j, i] = True
+            U[i, j] = U[j, i] = a.op == "attach" or a.blend == "union"
+    return U, L
+
+
+def model_fields(names: list[str], models: list, pres: list[ModelPresence], union: np.ndarray,
+                 linked: np.ndarray) -> list[ModelField]:
+    """The field of every model: its faces with some presence that are not decided whole.
+
+    A model joined only by unions (an attached part) enters the min with the part it keeps
+    (presence >= 1/2); a faint fringe would otherwise bulge out of the receiver.
+    """
+    out = []
+    for i, (n, m, p) in enumerate(zip(names, models, pres)):
+        only_union = linked[i].any() and not (linked[i] & ~union[i]).any()
+        fmax = p.face_presence().max(axis=1)
+        use = (p.decided < 0) & ((fmax >= 0.5) if only_union else (fmax > 0))
+        out.append(ModelField(n, m.mesh.positions, p.tris[use], p.presence, np.nonzero(use)[0]))
+    return out

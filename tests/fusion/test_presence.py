@@ -4,7 +4,7 @@ import numpy as np
 
 from conftest import ROOT
 from skinmixer.gltf import read
-from skinmixer.presence import model_presence, open_close, smooth_presence
+from skinmixer.fusion.presence import model_presence, open_close, smooth_presence
 
 
 def _grid(n=6):

@@ -1,7 +1,8 @@
-"""Mesh connectivity helpers over (V, 3) positions and (F, 3) triangles.
+"""Border loops of a triangle mesh, and the pairing of loops between two surfaces.
 
-Character meshes split vertices along UV and normal seams; topology questions
-(components, open borders) are asked after welding vertices that share a position.
+:func:`border_loops` is hand-written rather than libigl's ``boundary_loop_all``: that one
+needs a manifold border and merges loops that touch at a pinch vertex (two sleeves sharing
+a vertex), which character meshes have; this one turns around the pinch through its faces.
 """
 
 from __future__ import annotations
@@ -9,33 +10,12 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+
+from .edges import edge_counts
 
 
-def weld_by_position(positions: np.ndarray) -> np.ndarray:
-    """(V,) int64 canonical index per vertex: vertices with identical positions share one."""
-    _, first, inverse = np.unique(positions, axis=0, return_index=True, return_inverse=True)
-    return first[inverse.reshape(-1)].astype(np.int64)
-
-
-def edge_counts(triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Undirected edges (E, 2), sorted, and how many triangles use each (E,)."""
-    e = np.sort(triangles[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
-    edges, counts = np.unique(e, axis=0, return_counts=True)
-    return edges, counts
-
-
-def face_components(triangles: np.ndarray, n_vertices: int) -> np.ndarray:
-    """(F,) int64 component label per face (faces sharing a vertex are connected)."""
-    f = triangles.shape[0]
-    if f == 0:
-        return np.zeros(0, dtype=np.int64)
-    rows = np.repeat(np.arange(f), 3)
-    g = sp.coo_matrix((np.ones(3 * f), (rows, triangles.ravel())), shape=(f, n_vertices)).tocsr()
-    _, labels = connected_components(g @ g.T, directed=False)
-    return labels.astype(np.int64)
-
-
-def boundary_loops(triangles: np.ndarray, n_vertices: int) -> int:
+def count_border_loops(triangles: np.ndarray) -> int:
     """Number of open-border loops: connected sets of edges used by exactly one triangle."""
     edges, counts = edge_counts(triangles)
     border = edges[counts == 1]
@@ -108,15 +88,6 @@ def border_loops(triangles: np.ndarray) -> list[np.ndarray]:
     return loops
 
 
-def vertex_normals(V: np.ndarray, F: np.ndarray) -> np.ndarray:
-    """(V, 3) unit area-weighted vertex normals of triangles F (zero-area fans give 0)."""
-    fn = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
-    vn = np.zeros_like(V)
-    for k in range(3):
-        np.add.at(vn, F[:, k], fn)
-    return vn / np.maximum(np.linalg.norm(vn, axis=1, keepdims=True), 1e-20)
-
-
 def simple_loops(loop: np.ndarray) -> list[np.ndarray]:
     """Split a closed loop that passes a vertex twice (a figure of eight through a pinch
     vertex) into loops that pass each vertex once, in the same order."""
@@ -136,41 +107,35 @@ def simple_loops(loop: np.ndarray) -> list[np.ndarray]:
     return [x for x in out if len(x) >= 3]
 
 
-def contact_bodies(positions: np.ndarray, triangles: np.ndarray, tol: float) -> np.ndarray:
-    """(F,) int body label per face: mesh components (after welding) merged where one's
-    vertices come within ``tol`` of another's surface.
+def resample_loop(points: np.ndarray, step: float) -> np.ndarray:
+    """Points along a closed polyline every ``step`` (at least its vertices' count / 4)."""
+    closed = np.vstack([points, points[:1]])
+    seg = np.linalg.norm(np.diff(closed, axis=0), axis=1)
+    total = seg.sum()
+    n = max(int(np.ceil(total / max(step, 1e-12))), max(len(points) // 4, 3))
+    s = np.concatenate([[0], np.cumsum(seg)])
+    u = np.linspace(0, total, n, endpoint=False)
+    return np.stack([np.interp(u, s, closed[:, k]) for k in range(3)], axis=1)
 
-    A segmented character (mannequiny is 60 pieces) is one body made of pieces that touch;
-    a part left floating beside it is a body of its own.
-    """
-    import igl
 
-    comp = face_components(weld_by_position(positions)[triangles], len(positions))
-    if not len(comp):
-        return comp
-    n = int(comp.max()) + 1
-    parent = np.arange(n)
+def loop_distance(a: np.ndarray, b: np.ndarray) -> float:
+    """Symmetric mean nearest distance between two resampled loops."""
+    return 0.5 * (cKDTree(b).query(a)[0].mean() + cKDTree(a).query(b)[0].mean())
 
-    def root(a):
-        while parent[a] != a:
-            parent[a] = parent[parent[a]]
-            a = parent[a]
-        return a
 
-    corners = positions[triangles]                               # (F, 3, 3)
-    lo = np.full((n, 3), np.inf)
-    hi = np.full((n, 3), -np.inf)
-    np.minimum.at(lo, comp, corners.min(axis=1))
-    np.maximum.at(hi, comp, corners.max(axis=1))
-    for c in range(n):
-        # Only pieces whose boxes come within tol can touch this one.
-        near = ((lo <= hi[c] + tol) & (hi >= lo[c] - tol)).all(axis=1)
-        near[c] = False
-        if not near.any():
+def pair_loops(L: list[np.ndarray], C: list[np.ndarray], step: float, max_distance: float):
+    """Match preserved loops L (point arrays) with junction loops C, greedily one to one by
+    increasing distance up to ``max_distance``. Returns pairs (l, c) and the unpaired of each."""
+    rl = [resample_loop(x, step) for x in L]
+    rc = [resample_loop(x, step) for x in C]
+    cands = sorted((loop_distance(a, b), i, j) for i, a in enumerate(rl) for j, b in enumerate(rc))
+    used_l, used_c, pairs = set(), set(), []
+    for d, i, j in cands:
+        if d > max_distance:
+            break
+        if i in used_l or j in used_c:
             continue
-        others = near[comp]
-        verts = np.unique(triangles[comp == c])
-        d2, idx, _ = igl.point_mesh_squared_distance(positions[verts], positions, triangles[others])
-        for o in np.unique(comp[others][idx[d2 <= tol * tol]]):
-            parent[root(c)] = root(int(o))
-    return np.array([root(c) for c in range(n)])[comp]
+        used_l.add(i)
+        used_c.add(j)
+        pairs.append((i, j))
+    return pairs, [i for i in range(len(L)) if i not in used_l], [j for j in range(len(C)) if j not in used_c]

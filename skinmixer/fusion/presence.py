@@ -16,11 +16,10 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from .model import Model
-from .topology import face_components, weld_by_position
-
-SNAP = 0.02
-SECONDARY_VARIANCE = 0.04
+from ..geometry.components import face_components
+from ..geometry.edges import face_edges, mean_edge_length, weld_by_position
+from ..model import Model
+from ..options import FusionParams
 
 
 @dataclass
@@ -48,10 +47,11 @@ class ModelPresence:
 
 
 def _vertex_adjacency(tris: np.ndarray, n: int) -> sp.csr_matrix:
-    e = tris[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
+    """(n, n) 1 where two vertices share an edge (libigl's adjacency_matrix needs every
+    vertex below n referenced; welded meshes leave gaps)."""
+    e = face_edges(tris)
     A = sp.coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(n, n)).tocsr()
-    A = ((A + A.T) > 0).astype(np.float64)
-    return A
+    return ((A + A.T) > 0).astype(np.float64)
 
 
 def raw_presence(model: Model, geometry: np.ndarray) -> np.ndarray:
@@ -59,9 +59,10 @@ def raw_presence(model: Model, geometry: np.ndarray) -> np.ndarray:
     return (model.skin.weights * geometry[model.skin.joints]).sum(axis=1)
 
 
-def smooth_presence(p: np.ndarray, tris: np.ndarray, iterations: int = 3) -> np.ndarray:
-    """Snap near 0 / 1, then Laplacian-smooth the fuzzy values only (snapped ones stay)."""
-    p = np.where(p < SNAP, 0.0, np.where(p > 1 - SNAP, 1.0, p))
+def smooth_presence(p: np.ndarray, tris: np.ndarray, iterations: int = 3, snap: float = 0.02) -> np.ndarray:
+    """(V,) presence snapped to 0 / 1 within ``snap``, then the fuzzy values only (snapped
+    ones stay) Laplacian-smoothed ``iterations`` times over the welded triangles (F, 3)."""
+    p = np.where(p < snap, 0.0, np.where(p > 1 - snap, 1.0, p))
     fixed = (p == 0.0) | (p == 1.0)
     A = _vertex_adjacency(tris, len(p))
     deg = np.asarray(A.sum(axis=1)).ravel()
@@ -72,7 +73,7 @@ def smooth_presence(p: np.ndarray, tris: np.ndarray, iterations: int = 3) -> np.
 
 
 def model_presence(model: Model, geometry: np.ndarray, region: tuple[np.ndarray, np.ndarray] | None = None,
-                   iterations: int = 3) -> ModelPresence:
+                   params: FusionParams = FusionParams()) -> ModelPresence:
     """Presence, components and whole-component decisions of one input.
 
     Parameters
@@ -80,6 +81,7 @@ def model_presence(model: Model, geometry: np.ndarray, region: tuple[np.ndarray,
     geometry : (J,) bool joints whose weighted geometry survives (from the plan)
     region : optional (lo, hi) box of the fusion; a constant-presence component that
         touches it still takes part (the receiver of an attach is all ones)
+    params : snapping, smoothing and the secondary-part variance
     """
     canon = weld_by_position(model.mesh.positions)
     tris = canon[model.mesh.triangles]
@@ -88,7 +90,7 @@ def model_presence(model: Model, geometry: np.ndarray, region: tuple[np.ndarray,
     sums = np.bincount(canon, weights=p, minlength=len(p))
     counts = np.bincount(canon, minlength=len(p))
     p = (sums / np.maximum(counts, 1))[canon]
-    p = smooth_presence(p, tris, iterations)
+    p = smooth_presence(p, tris, params.presence_smoothing, params.presence_snap)
     comp = face_components(tris, len(p))
     decided = -np.ones(len(tris), dtype=np.int64)
     sizes = np.bincount(comp) if len(comp) else np.zeros(0, dtype=np.int64)
@@ -96,7 +98,7 @@ def model_presence(model: Model, geometry: np.ndarray, region: tuple[np.ndarray,
     for c in range(len(sizes)):
         faces = comp == c
         pv = p[np.unique(tris[faces])]
-        if pv.var() >= SECONDARY_VARIANCE:
+        if pv.var() >= params.secondary_variance:
             continue                      # spans the cut: blended
         if pv.mean() < 0.5:
             decided[faces] = 0            # a removed piece goes whole
@@ -137,3 +139,33 @@ def open_close(selected: np.ndarray, tris: np.ndarray, n_vertices: int, allowed:
     for op in [erode] * steps + [dilate] * steps + [dilate] * steps + [erode] * steps:   # open, then close
         s = op(s)
     return s
+
+
+def fusion_region(models: list[Model], pres: list[ModelPresence], fused_points: np.ndarray,
+                  params: FusionParams) -> tuple[tuple[np.ndarray, np.ndarray], float]:
+    """The box the fields are sampled in, and the voxel size h (paper section 6.1).
+
+    The box covers every fuzzy face (presence neither all 0 nor all 1) with a margin; with
+    none (rigidly weighted inputs) the fused joints ``fused_points`` (k, 3) are its centre.
+    h is ``voxel_factor`` x the smaller mean edge length, but a coarse mesh (rigged_simple:
+    2.2-unit edges around a radius-1 cylinder) would get a voxel too big to resolve the part
+    at all: at least ``min_voxels_across`` voxels across the box's thinnest side, never less
+    than ``min_voxel_fraction`` of the paper's voxel.
+
+    Returns
+    -------
+    (lo (3,), hi (3,)), h
+    """
+    pts = []
+    for m, p in zip(models, pres):
+        fp = p.face_presence()
+        fuzzy = (p.decided < 0) & ~((fp == 1).all(1) | (fp == 0).all(1))
+        pts.append(m.mesh.positions[m.mesh.triangles[fuzzy]].reshape(-1, 3))
+    pts = np.vstack(pts)
+    if len(pts) == 0:
+        pts = fused_points
+    h = params.voxel_factor * min(mean_edge_length(m.mesh.positions, m.mesh.triangles) for m in models)
+    lo, hi = pts.min(0), pts.max(0)
+    h = min(h, max(float((hi - lo).min()) / params.min_voxels_across, h * params.min_voxel_fraction))
+    margin = max(params.region_margin * h, params.region_margin_diagonal * float(np.linalg.norm(hi - lo)))
+    return (lo - margin, hi + margin), h

@@ -2,11 +2,11 @@
 
 import numpy as np
 
-from skinmixer.field import ModelField, Samples, blend, grid, sample
+from skinmixer.fusion.field import ModelField, Samples, blend, grid, sample
 
 
 def _sphere():
-    from skinmixer.junction import isosurface
+    from skinmixer.geometry.isosurface import isosurface
     pts, dims, _ = grid(-np.ones(3) * 1.3, np.ones(3) * 1.3, 0.08)
     return isosurface(np.linalg.norm(pts, axis=1) - 1.0, pts, dims)
 

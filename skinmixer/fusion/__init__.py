@@ -1,0 +1,82 @@
+"""Surface fusion: one mesh M_R from the plan's inputs (paper section 6).
+
+:func:`fuse` is the chain of the section's steps, one module each: presence and the fusion
+region (:mod:`.presence`), the inputs' signed fields and their blend (:mod:`.field`), the
+preserved faces (:mod:`.preserve`), the isosurface cut off them (:mod:`.cut`), the stitch
+of its loops to theirs (:mod:`.stitch`) and the junction's remesh (:mod:`.junction`). Every
+threshold is a field of :class:`~skinmixer.options.FusionParams`, a multiple of the voxel h.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+
+import numpy as np
+
+from ..errors import SkinmixerError
+from ..options import FusionParams
+from .cut import cut_isosurface
+from .field import blend, grid, model_fields, relations, sample
+from .junction import remesh_junction
+from .presence import fusion_region, model_presence
+from .preserve import preserved_faces
+from .preview import preview
+from .stitch import cut_loops, keep_reaching, open_lone_loops, stitch
+from .surface import Surface
+
+__all__ = ["FusionParams", "Surface", "fuse", "preview"]
+log = logging.getLogger("skinmixer.fusion")
+
+
+def fuse(plan, progress=None, params: FusionParams | None = None) -> Surface:
+    """Build M_R from a plan; ``progress(step, done, total)`` is called during the long
+    steps; ``params`` default to the recipe's ``fusion`` options."""
+    params = params or plan.recipe.fusion
+    timings: dict[str, float] = {}
+    t0 = t = time.perf_counter()
+
+    def lap(step):
+        nonlocal t
+        now = time.perf_counter()
+        timings[step] = now - t
+        t = now
+
+    names = list(plan.order)
+    models = [plan.models[n] for n in names]
+    # Presence, first without the region, to find the fuzzy faces that define it.
+    pres = [model_presence(m, plan.geometry[n], params=params) for n, m in zip(names, models)]
+    fused = np.array([plan.skeleton.bind_matrices[j, :3, 3] for j, o in enumerate(plan.origins) if len(o) > 1]).reshape(-1, 3)
+    region, h = fusion_region(models, pres, fused, params)
+    pres = [model_presence(m, plan.geometry[n], region, params) for n, m in zip(names, models)]
+    lap("presence")
+    union, linked = relations(plan.recipe.actions, names)
+    fields = model_fields(names, models, pres, union, linked)
+    pts, dims, h_grid = grid(region[0], region[1], h, params.max_grid_cells)
+    if h_grid > h:
+        # Every later threshold is relative to the voxel actually used, or trims and loop
+        # pairing work at a scale the isosurface cannot resolve.
+        log.info("fusion grid coarsened: voxel %.4g instead of %.4g", h_grid, h)
+        h = h_grid
+    delta = blend(sample(fields, pts, band=params.band * h), union, params.reach * h, linked)
+    lap("field")
+    keep = [preserved_faces(m, p, fields, union, linked, region, h, params) for m, p in zip(models, pres)]
+    lap("faces")
+    MV, MF, SV, SF = cut_isosurface(delta, pts, dims, models, [k & (p.decided < 0) for k, p in zip(keep, pres)],
+                                    h, params)
+    lap("isosurface")
+    cut = cut_loops(models, pres, keep)
+    SV, SF = keep_reaching(models, pres, keep, cut, SV, SF, h, params)
+    keep, SF, holes = open_lone_loops(models, pres, keep, cut, SV, SF, h, params)
+    out = stitch(names, models, pres, keep, SV, SF, h, params, holes)
+    if not len(out.triangles):
+        raise SkinmixerError(f"{plan.recipe.name}: the mix keeps no geometry (every face of the kept parts was "
+                             "blended away and the fused surface is empty); check the recipe's joints")
+    lap("stitch")
+    remesh_junction(out, MV, MF, h, params, progress)
+    lap("remesh")
+    out.junction = sample(fields, out.positions)
+    lap("birth")
+    timings["total"] = time.perf_counter() - t0
+    out.facts.update({"voxel": h, "grid": list(dims), "timings_s": {k: round(v, 4) for k, v in timings.items()}})
+    return out

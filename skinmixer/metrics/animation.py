@@ -1,0 +1,90 @@
+"""The report's per-clip figures (contract 3): far-field error and jitter ratio."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..animation import frame_times
+from ..model import Clip, Model
+from ..skinning import global_transforms, local_poses, poses
+from ..transforms import invert_affine
+
+
+def part_tops(parents: np.ndarray, driven: np.ndarray) -> np.ndarray:
+    """(K,) the top of each driven joint's part: the highest ancestor reached through driven
+    joints only (the fused joint, or the root); -1 for joints not driven."""
+    top = -np.ones(len(parents), dtype=np.int64)
+    for k in range(len(parents)):            # parents precede their children
+        if driven[k]:
+            p = parents[k]
+            top[k] = top[p] if p >= 0 and driven[p] else k
+    return top
+
+
+def far_field_error(model: Model, clip: Clip, src: Model, src_clip: Clip, source_joint: np.ndarray,
+                    vertices: np.ndarray, source_vertices: np.ndarray, diagonal: float, samples: int = 6) -> float:
+    """Contract 3's far-field error of an output clip driven by ``src_clip`` of ``src``.
+
+    Parameters
+    ----------
+    source_joint : (K,) the source joint driving each output joint in this clip, -1 if none
+    vertices, source_vertices : (n,) output vertices copied verbatim from ``src`` and their
+        source vertices
+    diagonal : the output's bounding-box diagonal
+
+    The vertices kept are those whose influencing joints are all driven by the clip and
+    belong to one part; each side is posed (the output with ``clip``, the source with
+    ``src_clip``) and expressed in the frame of that part's top joint, with no fitting: the
+    largest distance between the two over ``samples`` sampled times, over ``diagonal``.
+    """
+    driven = source_joint >= 0
+    top = part_tops(model.skeleton.parents, driven)
+    w = model.skin.weights[vertices]
+    tops = np.where(w > 0, top[model.skin.joints[vertices]], -2)
+    first = tops[np.arange(len(tops)), np.argmax(w, axis=1)] if len(tops) else np.zeros(0, dtype=np.int64)
+    ok = (first >= 0) & ((tops == first[:, None]) | (w <= 0)).all(axis=1)
+    if not ok.any():
+        return 0.0
+    times = clip.tracks[0].times if clip.tracks else np.array([0.0])
+    t = times[:: max(1, len(times) // samples)]
+    A = poses(model, clip, t, vertices=vertices[ok])
+    B = poses(src, src_clip, t, vertices=source_vertices[ok])
+    Go = global_transforms(model.skeleton, *local_poses(model.skeleton, clip, t))
+    Gs = global_transforms(src.skeleton, *local_poses(src.skeleton, src_clip, t))
+    k = first[ok]
+    to_top_o = invert_affine(Go[:, k])                     # (N, n, 4, 4) per vertex: its part's top frame
+    to_top_s = invert_affine(Gs[:, source_joint[k]])
+    a = np.einsum("tnab,tnb->tna", to_top_o[..., :3, :3], A) + to_top_o[..., :3, 3]
+    b = np.einsum("tnab,tnb->tna", to_top_s[..., :3, :3], B) + to_top_s[..., :3, 3]
+    return float(np.linalg.norm(a - b, axis=2).max()) / diagonal
+
+
+def jitter_ratio(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: float, cache: dict) -> float:
+    """Mean second difference (30 fps, over the diagonal) of the global positions of the
+    joints completed from other models (not ``driven`` (K,)), in the output clip, over the
+    same for those joints in all frames of their own models' clips (``cache`` keeps those
+    between clips)."""
+    others = np.nonzero(~driven)[0]
+    if not len(others) or not clip.tracks:
+        return 1.0
+    times = clip.tracks[0].times
+    T, R, S = local_poses(model.skeleton, clip, times)
+    P = global_transforms(model.skeleton, T, R, S)[:, others][:, :, :3, 3]   # (frames, joints, 3)
+    out = np.linalg.norm(np.diff(P, n=2, axis=0), axis=2).mean() / diagonal if len(times) > 2 else 0.0
+    vals = []
+    for k in others:
+        for o in plan.origins[k]:
+            m = plan.models[o.model]
+            if o.model not in cache:
+                cache[o.model] = []
+                for c in m.clips:
+                    tt = frame_times(c)
+                    if len(tt) >= 3:
+                        T2, R2, S2 = local_poses(m.skeleton, c, tt)
+                        cache[o.model].append(global_transforms(m.skeleton, T2, R2, S2)[:, :, :3, 3])
+            j = m.skeleton.index(o.joint)
+            vals += [np.linalg.norm(np.diff(G[:, j], n=2, axis=0), axis=1).mean() / diagonal for G in cache[o.model]]
+    ref = float(np.mean(vals)) if vals else 0.0
+    if ref <= 1e-12:
+        return 1.0 if out <= 1e-12 else float("inf")
+    return float(out / ref)

@@ -1,0 +1,167 @@
+"""The report's ``mesh`` section, measured on the output mesh itself (contract 3).
+
+Nothing here is taken from the fusion stage's bookkeeping: junction faces are the faces of
+the material tagged ``extras.skinmixer = "junction"``; which input a preserved face comes
+from is found by matching its corners, exactly (in float32, as written), against the input
+faces, so a face that is not verbatim is not counted as preserved; topology is taken after
+welding vertices by position; quads are the consecutive junction triangle pairs the writer
+keeps together. The tests compare these figures with what the stage says it did.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..geometry.components import contact_bodies, face_components
+from ..geometry.edges import edge_counts, face_edges, face_pairs, weld_by_position
+from ..geometry.loops import border_loops
+from ..geometry.quality import dihedral_angles, folded_edges, min_angles
+from ..geometry.sizing import border_sizing
+from ..model import Mesh, Model
+from ..options import FusionParams
+
+
+def junction_faces(model: Model) -> np.ndarray:
+    """(F,) bool faces whose material is the mix's junction material."""
+    tagged = [i for i, m in enumerate(model.materials.materials) if (m.get("extras") or {}).get("skinmixer") == "junction"]
+    return np.isin(model.mesh.face_material, tagged)
+
+
+def _face_keys(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """(F,) one opaque key per face: its three corners in order, in float32."""
+    return np.ascontiguousarray(V.astype(np.float32)[F].reshape(len(F), 9)).view(np.dtype((np.void, 36))).ravel()
+
+
+def face_provenance(V: np.ndarray, F: np.ndarray, inputs: list[Mesh]) -> tuple[np.ndarray, np.ndarray]:
+    """(F,) input index and (F,) source face of every face of (V, F) equal to an input face
+    corner for corner (in float32), -1 where none is: the verbatim preserved faces."""
+    keys = _face_keys(V, F)
+    model = -np.ones(len(F), dtype=np.int64)
+    source = -np.ones(len(F), dtype=np.int64)
+    for i, m in enumerate(inputs):
+        if not m.n_faces or not len(F):
+            continue
+        k = _face_keys(m.positions, m.triangles)
+        order = np.argsort(k, kind="stable")
+        pos = np.minimum(np.searchsorted(k[order], keys), len(k) - 1)
+        hit = (k[order][pos] == keys) & (model < 0)
+        model[hit] = i
+        source[hit] = order[pos[hit]]
+    return model, source
+
+
+def _pos_keys(P: np.ndarray, edges: np.ndarray) -> set:
+    """Undirected edges as position pairs (in float32, as written), comparable across meshes."""
+    P = P.astype(np.float32)
+    a, b = P[edges[:, 0]], P[edges[:, 1]]
+    out = set()
+    for x, y in zip(map(tuple, a.tolist()), map(tuple, b.tolist())):
+        out.add((x, y) if x <= y else (y, x))
+    return out
+
+
+def _input_topology(inputs: list[Mesh], face_model: np.ndarray, face_source: np.ndarray) -> dict:
+    """Non-manifold edges, border loops (and how many survive whole) and border edges of
+    the inputs, after welding each by position."""
+    nm, loops_in, surviving, border = 0, 0, 0, set()
+    for mi, m in enumerate(inputs):
+        tris = weld_by_position(m.positions)[m.triangles]
+        e_in, c = edge_counts(tris)
+        nm += int((c > 2).sum())
+        border |= _pos_keys(m.positions, e_in[c == 1])
+        loops = border_loops(tris)
+        loops_in += len(loops)
+        # An input border loop survives when every one of its edges is on a preserved face.
+        kept = tris[face_source[face_model == mi]]
+        kept_edges = {tuple(e) for e in face_edges(kept, sort=True).tolist()}
+        in_edges = {tuple(e) for e in e_in.tolist()}
+        for loop in loops:
+            # An open chain (non-manifold input) or a one-vertex pinch has closing "edges"
+            # that are no edges: only its real edges must all be kept.
+            ring = [tuple(e) for e in np.sort(np.stack([loop, np.roll(loop, -1)], axis=1), axis=1).tolist()]
+            real = [e for e in ring if e in in_edges]
+            surviving += all(e in kept_edges for e in real) if real else bool(set(loop.tolist()) & set(kept.ravel().tolist()))
+    return {"non_manifold": nm, "loops": loops_in, "surviving": surviving, "border": border}
+
+
+def _junction_quality(V: np.ndarray, T: np.ndarray, junction: np.ndarray, h: float, params: FusionParams) -> dict:
+    """Edge ratio to the local seam edge length, minimum angles, quad pairing, folds and
+    the dihedral angle across the seam, of the junction faces."""
+    jt = V[T[junction]]
+    e = np.linalg.norm(jt - np.roll(jt, -1, axis=1), axis=2).ravel()
+    mid = (0.5 * (jt + np.roll(jt, -1, axis=1))).reshape(-1, 3)
+    ratio = e / border_sizing(V, T[junction], h / params.voxel_factor, params.sizing_floor * h,
+                              params.sizing_softening * h)(mid)
+    ang = min_angles(jt)
+    out = {"junction_edge_ratio": {"p5": float(np.percentile(ratio, 5)), "median": float(np.median(ratio)),
+                                   "p95": float(np.percentile(ratio, 95))},
+           "junction_min_angle_deg": {"p5": float(np.percentile(ang, 5)), "median": float(np.median(ang))},
+           "junction_quad_ratio": 2.0 * _consecutive_pairs(T, np.nonzero(junction)[0]) / int(junction.sum()),
+           "junction_folded_edges": folded_edges(V, T, junction, params.max_dihedral)}
+    # How sharply the junction meets the preserved surface: the angle between the two
+    # faces on each seam edge (0 = the surface continues smoothly).
+    fa, fb = face_pairs(V, T)
+    seam = junction[fa] != junction[fb]
+    if seam.any():
+        d = dihedral_angles(V, T, fa[seam], fb[seam])
+        out["seam_dihedral_deg"] = {"median": float(np.median(d)), "p95": float(np.percentile(d, 95))}
+    return out
+
+
+def _consecutive_pairs(T: np.ndarray, idx: np.ndarray) -> int:
+    """How many quads: consecutive faces of ``idx`` sharing an edge, taken greedily in order."""
+    pairs, k = 0, 0
+    while k + 1 < len(idx):
+        f0, f1 = idx[k], idx[k + 1]
+        if f1 == f0 + 1 and len(set(T[f0].tolist()) & set(T[f1].tolist())) == 2:
+            pairs += 1
+            k += 2
+        else:
+            k += 1
+    return pairs
+
+
+def mesh_metrics(V: np.ndarray, T: np.ndarray, junction: np.ndarray, inputs: list[Mesh], names: list[str],
+                 h: float, params: FusionParams = FusionParams()) -> dict:
+    """The ``mesh`` section of contract 3 for the mesh (V (n, 3), T (m, 3)) whose ``junction``
+    (m,) bool faces the fusion made, mixed from ``inputs`` (one Mesh per model ``names``) at
+    voxel ``h``."""
+    canon = weld_by_position(V)
+    Tw = canon[T]
+    edges, counts = edge_counts(Tw)
+    face_model, face_source = face_provenance(V, T, inputs)
+    face_model[junction] = -1
+    border = {tuple(e) for e in edges[counts == 1].tolist()}
+    je = {tuple(e) for e in face_edges(Tw[junction], sort=True).tolist()}
+    topo = _input_topology(inputs, face_model, face_source)
+    new_border = len(_pos_keys(V, edges[counts == 1]) - topo["border"])
+    comp = face_components(Tw, len(V))
+    # The main body: the largest component holding junction faces; which inputs it joins.
+    jcomp = comp[junction]
+    main = int(np.bincount(jcomp).argmax()) if len(jcomp) else int(np.bincount(comp).argmax()) if len(comp) else 0
+    # Bodies: pieces that touch (within a voxel) count as one, as a segmented input's do.
+    body = contact_bodies(V, T, h)
+    main_body = int(np.bincount(body[junction] if junction.any() else body).argmax()) if len(body) else 0
+
+    def joined(label, which):
+        return sorted({names[m] for m in np.unique(face_model[(label == which) & (face_model >= 0)]).tolist()})
+
+    out = {
+        "vertices": int(len(V)), "faces": int(len(T)),
+        "preserved_faces": int((~junction).sum()), "junction_faces": int(junction.sum()),
+        "preserved_faces_verbatim": int((face_model >= 0).sum()),
+        "open_seam_edges": len(je & border), "non_manifold_edges_added": max(0, int((counts > 2).sum()) - topo["non_manifold"]),
+        "boundary_loops_in": int(topo["loops"]), "boundary_loops_out": len(border_loops(Tw)),
+        "boundary_loops_surviving": int(topo["surviving"]), "new_border_edges": int(new_border),
+        "components": int(len(np.unique(comp))), "main_component_models": joined(comp, main),
+        "bodies": int(len(np.unique(body))), "main_body_models": joined(body, main_body),
+    }
+    if junction.any():
+        out.update(_junction_quality(V, T, junction, h, params))
+    return out
+
+
+def model_mesh_metrics(model: Model, inputs: dict[str, Mesh], h: float, params: FusionParams = FusionParams()) -> dict:
+    """:func:`mesh_metrics` of an output model (as written, or read back from its glb)."""
+    return mesh_metrics(model.mesh.positions, model.mesh.triangles, junction_faces(model), list(inputs.values()),
+                        list(inputs), h, params)

@@ -1,0 +1,45 @@
+"""Edges, edge counts, welding, the faces across an edge (skinmixer.geometry.edges)."""
+
+import numpy as np
+from shapes import quad_grid, sphere, two_quads_with_uv_seam
+
+from skinmixer.geometry.edges import edge_counts, edge_faces, face_edges, face_pairs, mean_edge_length, weld_by_position
+
+
+def test_face_edges_in_face_order_and_sorted():
+    F = np.array([[2, 0, 1]])
+    assert face_edges(F).tolist() == [[2, 0], [0, 1], [1, 2]]
+    assert face_edges(F, sort=True).tolist() == [[0, 2], [0, 1], [1, 2]]
+
+
+def test_edge_counts_of_a_closed_surface_are_two():
+    V, F = sphere()
+    edges, counts = edge_counts(F)
+    assert (counts == 2).all() and len(edges) == 3 * len(F) // 2
+
+
+def test_weld_merges_uv_seam_copies_only():
+    V, F = two_quads_with_uv_seam()
+    canon = weld_by_position(V)
+    assert canon[4] == canon[1] == 1 and canon[7] == canon[2] == 2
+    assert len(np.unique(canon)) == 6
+
+
+def test_face_pairs_see_across_a_uv_seam():
+    V, F = two_quads_with_uv_seam()
+    fa, fb = face_pairs(V, F)
+    pairs = {tuple(sorted(p)) for p in zip(fa.tolist(), fb.tolist())}
+    assert pairs == {(0, 1), (2, 3), (0, 3)}            # the seam edge 1-2 joins faces 0 and 3
+
+
+def test_edge_faces_lists_both_faces_of_interior_edges():
+    V, F = quad_grid(2)
+    ef = edge_faces(F)
+    assert all(a < b for a, b in ef)
+    assert sorted(len(fs) for fs in ef.values()).count(2) == len(edge_counts(F)[0]) - 8
+
+
+def test_mean_edge_length_of_unit_quads():
+    V, F = quad_grid(3)
+    assert mean_edge_length(V, F) == np.mean([1, 1, np.sqrt(2)])
+    assert mean_edge_length(V, F[:0]) == 0.0

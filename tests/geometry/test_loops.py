@@ -1,0 +1,47 @@
+"""Border loops, simple loops and loop pairing (skinmixer.geometry.loops)."""
+
+import numpy as np
+from shapes import circle, quad_grid, sphere, two_quads_with_uv_seam
+
+from skinmixer.geometry.edges import weld_by_position
+from skinmixer.geometry.loops import border_loops, count_border_loops, pair_loops, simple_loops
+
+
+def test_simple_loops_split_a_figure_of_eight():
+    loops = simple_loops(np.array([1, 2, 3, 4, 2, 5, 6]))
+    assert [x.tolist() for x in loops] == [[2, 3, 4], [1, 2, 5, 6]]
+    assert [x.tolist() for x in simple_loops(np.array([7, 8, 9]))] == [[7, 8, 9]]
+    assert simple_loops(np.array([1, 2, 1])) == []          # a back-and-forth spur is no loop
+
+
+def test_border_loop_of_a_welded_patch_follows_the_winding():
+    V, F = two_quads_with_uv_seam()
+    loops = border_loops(weld_by_position(V)[F])
+    assert len(loops) == 1 and len(loops[0]) == 6
+    assert count_border_loops(weld_by_position(V)[F]) == 1
+    assert count_border_loops(F) == 2                       # unwelded: two patches
+
+
+def test_two_holes_touching_at_a_pinch_split_into_simple_loops():
+    V, F = quad_grid(4)
+    # Remove the two faces of quad (1, 1) and of quad (2, 2): two holes sharing vertex 12.
+    drop = {2 * (1 * 4 + 1), 2 * (1 * 4 + 1) + 1, 2 * (2 * 4 + 2), 2 * (2 * 4 + 2) + 1}
+    G = F[[i for i in range(len(F)) if i not in drop]]
+    loops = [y for x in border_loops(G) for y in simple_loops(x)]
+    assert sorted(len(x) for x in loops) == [4, 4, 16]
+    assert all(len(np.unique(x)) == len(x) for x in loops)
+    assert count_border_loops(G) == 2                       # counting by edge graph merges the pinch
+
+
+def test_closed_surface_has_no_border():
+    V, F = sphere()
+    assert border_loops(F) == [] and count_border_loops(F) == 0
+
+
+def test_pairing_matches_nearest_loops_one_to_one():
+    L = [circle(10, 0.0), circle(10, 5.0)]
+    C = [circle(20, 5.2), circle(20, 0.2)]
+    pairs, lone_l, lone_c = pair_loops(L, C, 0.1, 1.0)
+    assert sorted(pairs) == [(0, 1), (1, 0)] and not lone_l and not lone_c
+    _, lone_l, lone_c = pair_loops(L, C[:1], 0.1, 1.0)
+    assert lone_l == [0] and lone_c == []
