@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "tests"))
 
-from skinmixer.plan import make_plan  # noqa: E402
+from skinmixer.pipeline import plan_recipe  # noqa: E402
 from skinmixer.recipe import parse_recipe  # noqa: E402
 from skinmixer.fusion import fuse  # noqa: E402
 from real_mixes import REAL_MIXES  # noqa: E402
@@ -40,13 +40,13 @@ def main():
         best = None
         for _ in range(args.repeat):
             t = time.perf_counter()
-            plan = make_plan(parse_recipe({"models": models, "actions": actions}, ASSETS, name))
+            plan = plan_recipe(parse_recipe({"models": models, "actions": actions}, ASSETS, name))
             t_plan = time.perf_counter() - t
             surf = fuse(plan)
             total = time.perf_counter() - t
-            row = {"plan_s": round(t_plan, 3), **{f"{k}_s": v for k, v in surf.stats["timings_s"].items()},
-                   "wall_s": round(total, 3), "junction_faces": surf.stats["junction_faces"],
-                   "grid": surf.stats["grid"],
+            row = {"plan_s": round(t_plan, 3), **{f"{k}_s": v for k, v in surf.facts["timings_s"].items()},
+                   "wall_s": round(total, 3), "junction_faces": int(surf.junction_faces.sum()),
+                   "grid": surf.facts["grid"],
                    "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)}
             if best is None or row["wall_s"] < best["wall_s"]:
                 best = row

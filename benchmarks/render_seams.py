@@ -23,7 +23,7 @@ def render(name, out, tile=420):
     """Three views of a mix's junction (red) framed on the junction and its surroundings."""
     from PIL import Image, ImageDraw
 
-    from skinmixer.report import junction_faces
+    from skinmixer.metrics import junction_faces
 
     models, actions = MIXES[name]
     models = {k: dict(v, path=str(ASSETS / v["path"])) for k, v in models.items()}

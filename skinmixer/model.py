@@ -153,6 +153,36 @@ class Skin:
         return out
 
 
+def cap_influences(joints: np.ndarray, weights: np.ndarray, k: int = 4,
+                   min_weight: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """The ``k`` largest influences of every vertex, renormalized.
+
+    Parameters
+    ----------
+    joints : (V, K) int joint of each influence
+    weights : (V, K) float weight of each influence
+    k : int, influences kept per vertex
+    min_weight : float, weights at or below it (and NaN) are dropped after the cut
+
+    Returns
+    -------
+    joints : (V, k) same dtype as ``joints``, 0 where the weight is 0
+    weights : (V, k) float, sorted by decreasing weight (a stable sort: of equal weights the
+        lower column comes first), each row summing to 1; a row with no weight left is all
+        zero, never NaN (the caller decides what such a vertex is bound to)
+    """
+    order = np.argsort(-weights, axis=1, kind="stable")[:, :k]
+    j = np.take_along_axis(joints, order, 1)
+    w = np.take_along_axis(weights, order, 1)
+    if w.shape[1] < k:
+        j = np.pad(j, ((0, 0), (0, k - j.shape[1])))
+        w = np.pad(w, ((0, 0), (0, k - w.shape[1])))
+    w = np.where(w > min_weight, w, 0.0)
+    s = w.sum(axis=1, keepdims=True)
+    w = w / np.where(s > 0, s, 1.0)
+    return np.where(w > 0, j, 0), w
+
+
 @dataclass
 class Track:
     """Keyframes of one joint property.

@@ -110,68 +110,11 @@ def parse_recipe(data, base: Path, origin: str = "<recipe>") -> Recipe:
     raw_models = data.get("models")
     if not isinstance(raw_models, dict) or not raw_models:
         raise RecipeError(origin, "models", "must be an object with at least one model")
-    models: dict[str, ModelSpec] = {}
-    for name, spec in raw_models.items():
-        where = f"models.{name}"
-        if not name or ":" in name:
-            raise RecipeError(origin, where, "model names must be non-empty and contain no ':'")
-        if isinstance(spec, str):
-            spec = {"path": spec}
-        if not isinstance(spec, dict):
-            raise RecipeError(origin, where, "must be an object with a path")
-        for key in spec:
-            if key not in ("path", "scale", "pose"):
-                raise RecipeError(origin, f"{where}.{key}", "unknown field (expected path, scale, pose)")
-        path = spec.get("path")
-        if not isinstance(path, str) or not path:
-            raise RecipeError(origin, f"{where}.path", "is required (a glb / gltf file)")
-        scale = spec.get("scale", 1.0)
-        if not (scale == "auto" or (_number(scale) and scale > 0)):
-            raise RecipeError(origin, f"{where}.scale", f"{json.dumps(scale)} must be a positive number or \"auto\"")
-        pose = spec.get("pose", {})
-        if not isinstance(pose, dict):
-            raise RecipeError(origin, f"{where}.pose", "must map joint names to [x, y, z] degrees")
-        for joint, rot in pose.items():
-            if not (isinstance(rot, list) and len(rot) == 3 and all(_number(v) for v in rot)):
-                raise RecipeError(origin, f"{where}.pose.{joint}", "must be [x, y, z] Euler angles in degrees")
-        p = Path(path)
-        models[name] = ModelSpec(name, p if p.is_absolute() else base / p, scale,
-                                 {j: tuple(float(v) for v in r) for j, r in pose.items()})
+    models = {name: _model_spec(origin, name, spec, base) for name, spec in raw_models.items()}
     raw_actions = data.get("actions", [])
     if not isinstance(raw_actions, list):
         raise RecipeError(origin, "actions", "must be an array")
-    actions = []
-    for i, a in enumerate(raw_actions):
-        where = f"actions[{i}]"
-        if not isinstance(a, dict):
-            raise RecipeError(origin, where, "must be an object")
-        for key in a:
-            if key not in ("op", "target", "source", "include_parent", "blend"):
-                raise RecipeError(origin, f"{where}.{key}", "unknown field (expected op, target, source, include_parent, blend)")
-        op = a.get("op")
-        if op not in OPS:
-            raise RecipeError(origin, f"{where}.op", f"{json.dumps(op)} is not one of {', '.join(OPS)}")
-        target = _joint_ref(origin, a.get("target"), f"{where}.target", models)
-        source = None
-        if op in GRAFTS:
-            if "source" not in a:
-                raise RecipeError(origin, f"{where}.source", f"is required for {op}")
-            source = _joint_ref(origin, a["source"], f"{where}.source", models)
-            if source.model == target.model:
-                raise RecipeError(origin, f"{where}.source", "must be in another model than the target")
-        elif "source" in a:
-            raise RecipeError(origin, f"{where}.source", f"{op} takes only a target")
-        inc = a.get("include_parent", False)
-        if not isinstance(inc, bool):
-            raise RecipeError(origin, f"{where}.include_parent", "must be true or false")
-        if inc and op not in GRAFTS:
-            raise RecipeError(origin, f"{where}.include_parent", "only applies to replace and attach")
-        blend = a.get("blend", "blend")
-        if blend not in ("blend", "union"):
-            raise RecipeError(origin, f"{where}.blend", f"{json.dumps(blend)} must be \"blend\" or \"union\"")
-        if "blend" in a and op != "replace":
-            raise RecipeError(origin, f"{where}.blend", "only applies to replace")
-        actions.append(Action(op, target, source, inc, blend, i))
+    actions = [_action(origin, i, a, models) for i, a in enumerate(raw_actions)]
     if not actions:
         raise RecipeError(origin, "actions", "is empty: nothing to mix")
     anims = data.get("animations", "all")
@@ -192,6 +135,69 @@ def parse_recipe(data, base: Path, origin: str = "<recipe>") -> Recipe:
     rec = Recipe(name, models, actions, animations, origin, **opts)
     _check_graph(rec)
     return rec
+
+
+def _model_spec(origin: str, name: str, spec, base: Path) -> ModelSpec:
+    """One entry of ``models``: a path, or an object with path, scale and pose."""
+    where = f"models.{name}"
+    if not name or ":" in name:
+        raise RecipeError(origin, where, "model names must be non-empty and contain no ':'")
+    if isinstance(spec, str):
+        spec = {"path": spec}
+    if not isinstance(spec, dict):
+        raise RecipeError(origin, where, "must be an object with a path")
+    for key in spec:
+        if key not in ("path", "scale", "pose"):
+            raise RecipeError(origin, f"{where}.{key}", "unknown field (expected path, scale, pose)")
+    path = spec.get("path")
+    if not isinstance(path, str) or not path:
+        raise RecipeError(origin, f"{where}.path", "is required (a glb / gltf file)")
+    scale = spec.get("scale", 1.0)
+    if not (scale == "auto" or (_number(scale) and scale > 0)):
+        raise RecipeError(origin, f"{where}.scale", f"{json.dumps(scale)} must be a positive number or \"auto\"")
+    pose = spec.get("pose", {})
+    if not isinstance(pose, dict):
+        raise RecipeError(origin, f"{where}.pose", "must map joint names to [x, y, z] degrees")
+    for joint, rot in pose.items():
+        if not (isinstance(rot, list) and len(rot) == 3 and all(_number(v) for v in rot)):
+            raise RecipeError(origin, f"{where}.pose.{joint}", "must be [x, y, z] Euler angles in degrees")
+    p = Path(path)
+    return ModelSpec(name, p if p.is_absolute() else base / p, scale,
+                     {j: tuple(float(v) for v in r) for j, r in pose.items()})
+
+
+def _action(origin: str, i: int, a, models: dict[str, ModelSpec]) -> Action:
+    """``actions[i]``: op, target, source, include_parent, blend."""
+    where = f"actions[{i}]"
+    if not isinstance(a, dict):
+        raise RecipeError(origin, where, "must be an object")
+    for key in a:
+        if key not in ("op", "target", "source", "include_parent", "blend"):
+            raise RecipeError(origin, f"{where}.{key}", "unknown field (expected op, target, source, include_parent, blend)")
+    op = a.get("op")
+    if op not in OPS:
+        raise RecipeError(origin, f"{where}.op", f"{json.dumps(op)} is not one of {', '.join(OPS)}")
+    target = _joint_ref(origin, a.get("target"), f"{where}.target", models)
+    source = None
+    if op in GRAFTS:
+        if "source" not in a:
+            raise RecipeError(origin, f"{where}.source", f"is required for {op}")
+        source = _joint_ref(origin, a["source"], f"{where}.source", models)
+        if source.model == target.model:
+            raise RecipeError(origin, f"{where}.source", "must be in another model than the target")
+    elif "source" in a:
+        raise RecipeError(origin, f"{where}.source", f"{op} takes only a target")
+    inc = a.get("include_parent", False)
+    if not isinstance(inc, bool):
+        raise RecipeError(origin, f"{where}.include_parent", "must be true or false")
+    if inc and op not in GRAFTS:
+        raise RecipeError(origin, f"{where}.include_parent", "only applies to replace and attach")
+    blend = a.get("blend", "blend")
+    if blend not in ("blend", "union"):
+        raise RecipeError(origin, f"{where}.blend", f"{json.dumps(blend)} must be \"blend\" or \"union\"")
+    if "blend" in a and op != "replace":
+        raise RecipeError(origin, f"{where}.blend", "only applies to replace")
+    return Action(op, target, source, inc, blend, i)
 
 
 def _options(origin: str, cls, raw, key: str):

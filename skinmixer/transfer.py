@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .model import Materials, MorphTarget, Skin
+from .model import Materials, MorphTarget, Skin, cap_influences
 from .plan import Plan
 from .fusion import Surface
 from .textures import BaseColor
@@ -61,14 +61,14 @@ def remapped_weights(plan: Plan, model: str) -> np.ndarray:
 
 
 def cap_weights(W: np.ndarray, k: int = MAX_INFLUENCES) -> Skin:
-    """Sparse top-k skin from dense (V, J) weights, renormalized; sorted by decreasing weight."""
-    order = np.argsort(-W, axis=1, kind="stable")[:, :k]
-    w = np.take_along_axis(W, order, 1)
-    w = np.where(w > 1e-6, w, 0.0)
-    s = w.sum(axis=1, keepdims=True)
-    w = w / np.where(s > 0, s, 1.0)
-    j = np.where(w > 0, order, 0)
-    return Skin(j.astype(np.int64), w)
+    """Sparse top-k skin from dense (V, J) weights (see :func:`~skinmixer.model.cap_influences`).
+
+    Weights at or below 1e-6 are dropped before renormalizing; a row with no weight left
+    stays all zero.
+    """
+    V, J = W.shape
+    joints, weights = cap_influences(np.tile(np.arange(J, dtype=np.int64), (V, 1)), W, k, min_weight=1e-6)
+    return Skin(joints, weights)
 
 
 def _blend_factors(s: Surface) -> np.ndarray:
@@ -155,12 +155,25 @@ def merge_materials(plan: Plan, s: Surface) -> tuple[Materials, np.ndarray, int]
 
 def transfer(plan: Plan, s: Surface) -> Transferred:
     """Weights, normals, UVs, colours and materials of every vertex and face of ``s``."""
-    nV = len(s.positions)
-    J = plan.skeleton.n_joints
     junction = np.nonzero(s.vertex_model < 0)[0]
     alpha = _blend_factors(s)
+    skin, l1, fallback = _weights(plan, s, junction, alpha)
+    uvs, colors = _uvs_and_colors(plan, s, junction, alpha)
+    materials, face_material = _face_materials(plan, s)
+    targets, morph_index = _morph_targets(plan, s)
+    sums = skin.weights.sum(axis=1)
+    stats = {"max_influences": int((skin.weights > 0).sum(axis=1).max()),
+             "max_sum_error": float(np.abs(sums - 1).max()), "preserved_weight_l1": l1,
+             "fallback_vertices": fallback}
+    return Transferred(skin, _normals(plan, s), uvs, colors, face_material, materials, stats, targets, morph_index)
+
+
+def _weights(plan: Plan, s: Surface, junction: np.ndarray, alpha: np.ndarray) -> tuple[Skin, float, int]:
+    """The capped skin of ``s``, the largest L1 change of a preserved vertex's (remapped,
+    capped) weights, and the number of vertices that took their nearest weighted vertex's."""
+    J = plan.skeleton.n_joints
     remapped = {n: remapped_weights(plan, n) for n in s.models}
-    W = np.zeros((nV, J))
+    W = np.zeros((len(s.positions), J))
     for mi, n in enumerate(s.models):
         sel = s.vertex_model == mi
         W[sel] = remapped[n][s.vertex_source[sel]]
@@ -180,13 +193,26 @@ def transfer(plan: Plan, s: Surface) -> Transferred:
         if len(sel):
             ref = cap_weights(remapped[n][s.vertex_source[sel]]).dense(J)
             l1 = max(l1, float(np.abs(Skin(skin.joints[sel], skin.weights[sel]).dense(J) - ref).sum(axis=1).max()))
-    # Normals: the sources' on preserved vertices, recomputed on the junction.
+    return skin, l1, fallback
+
+
+def _normals(plan: Plan, s: Surface) -> np.ndarray:
+    """(V, 3) normals: the sources' on preserved vertices, recomputed on the junction."""
     normals = vertex_normals(s.positions, s.triangles)
     for mi, n in enumerate(s.models):
         src = plan.models[n].mesh
         sel = s.vertex_model == mi
         if src.normals is not None:
             normals[sel] = src.normals[s.vertex_source[sel]]
+    return normals
+
+
+def _uvs_and_colors(plan: Plan, s: Surface, junction: np.ndarray,
+                    alpha: np.ndarray) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """UV sets (V, 2) and colour sets (V, 4): the sources' on preserved vertices (zero UVs,
+    white where a source lacks the set); on the junction zero UVs, COLOR_0 baked from the
+    inputs' base colour and the other colour sets interpolated."""
+    nV = len(s.positions)
     n_uv = max(len(plan.models[n].mesh.uvs) for n in s.models)
     n_col = max(len(plan.models[n].mesh.colors) for n in s.models)
     uvs = [np.zeros((nV, 2)) for _ in range(n_uv)]
@@ -216,12 +242,24 @@ def transfer(plan: Plan, s: Surface) -> Transferred:
             vals = {n: (plan.models[n].mesh.colors[k] if k < len(plan.models[n].mesh.colors)
                         else np.ones((plan.models[n].mesh.n_vertices, 4))) for n in s.models}
             colors[k][junction] = _interpolate(plan, s, vals, junction, alpha)
+    return uvs, colors
+
+
+def _face_materials(plan: Plan, s: Surface) -> tuple[Materials, np.ndarray]:
+    """The merged materials and (F,) material of each face: its source face's, renumbered,
+    or the junction material."""
     materials, offsets, jmat = merge_materials(plan, s)
     face_material = np.full(len(s.triangles), jmat, dtype=np.int64)
     for mi, n in enumerate(s.models):
         sel = s.face_model == mi
         src_mat = plan.models[n].mesh.face_material[s.face_source[sel]]
         face_material[sel] = np.where(src_mat >= 0, src_mat + offsets[mi], -1)
+    return materials, face_material
+
+
+def _morph_targets(plan: Plan, s: Surface) -> tuple[list[MorphTarget], dict]:
+    """The inputs' morph targets on their preserved vertices (see :class:`Transferred`)."""
+    nV = len(s.positions)
     targets, morph_index = [], {}
     for mi, n in enumerate(s.models):
         sel = np.nonzero(s.vertex_model == mi)[0]
@@ -236,8 +274,4 @@ def transfer(plan: Plan, s: Surface) -> Transferred:
                 dn[sel] = t.normals[s.vertex_source[sel]]
             morph_index[(n, ti)] = len(targets)
             targets.append(MorphTarget(f"{n}.{t.name}", dp, dn, t.weight))
-    sums = skin.weights.sum(axis=1)
-    stats = {"max_influences": int((skin.weights > 0).sum(axis=1).max()),
-             "max_sum_error": float(np.abs(sums - 1).max()), "preserved_weight_l1": l1,
-             "fallback_vertices": fallback}
-    return Transferred(skin, normals, uvs, colors, face_material, materials, stats, targets, morph_index)
+    return targets, morph_index

@@ -7,6 +7,7 @@ import json
 import os
 import shutil
 import subprocess
+import types
 from pathlib import Path
 
 import pytest
@@ -54,6 +55,16 @@ def mixed_sample(name: str):
     return mix(ROOT / "sample_assets" / f"{name}.mix.json")
 
 
+# The sample mixes of the quick loop (-m "not slow"): the centaur, and the winged humanoid (two
+# grafts); the other sample recipes are slow, as every real-asset mix is.
+QUICK_SAMPLES = ("centaur", "winged_humanoid")
+
+
+def sample_marks(name: str) -> tuple:
+    """Marks of a test parameter that needs ``mixed_sample(name)``."""
+    return () if name in QUICK_SAMPLES else (pytest.mark.slow,)
+
+
 def real_mix(name: str) -> dict:
     """The recipe of one of REAL_MIXES, every clip completed; skips without the real assets."""
     models, actions = REAL_MIXES[name]
@@ -66,6 +77,37 @@ def real_mix(name: str) -> dict:
 @pytest.fixture(params=ASSET_NAMES)
 def any_asset(request) -> Path:
     return asset(request.param)
+
+
+# Markers (registered in pyproject.toml) from what a test runs, so no test has to say it:
+# calling the Khronos validator makes it `validator`, running Blender `blender` (and `slow`:
+# about a second a start), rendering with moderngl `gpu`. `slow` is otherwise set where the
+# tests are: the full real-asset mixes and whatever takes over about a second.
+_MARK_BY_CALL = {"assert_valid": "validator", "validate": "validator", "_blender": "blender",
+                 "_blender_many": "blender", "_ctx": "gpu", "contact_sheet": "gpu"}
+_MARK_BY_FIXTURE = {"ctx": "gpu"}
+_IMPLIES = {"blender": "slow"}
+
+
+def _names_called(code) -> set[str]:
+    """The global and attribute names a function's code (and its nested code) refers to."""
+    names = set(code.co_names)
+    for const in code.co_consts:
+        if isinstance(const, types.CodeType):
+            names |= _names_called(const)
+    return names
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        fn = getattr(item, "function", None)
+        names = _names_called(fn.__code__) if fn is not None else set()
+        marks = {m for n, m in _MARK_BY_CALL.items() if n in names}
+        marks |= {m for f, m in _MARK_BY_FIXTURE.items() if f in getattr(item, "fixturenames", ())}
+        marks |= {_IMPLIES[m] for m in marks if m in _IMPLIES}
+        have = {m.name for m in item.iter_markers()}
+        for m in sorted(marks - have):
+            item.add_marker(m)
 
 
 def validate(*paths) -> list[dict]:

@@ -96,6 +96,7 @@ def test_own_bones_keep_the_source_local_rotations(centaur):
     _assert_own_bones_exact(*centaur)
 
 
+@pytest.mark.slow
 def test_real_centaur_every_clip_exact_and_smooth(real_centaur):
     """Issue 7's must-show: every fox and mannequiny clip, own bones exact, far field < 1e-5, jitter < 2."""
     r, plan = real_centaur
@@ -143,10 +144,13 @@ def test_zero_jump_cost_is_the_papers_argmax():
     assert jumps[0] > jumps[1]                                 # ... for fewer jumps
 
 
-def test_recipe_completion_options_reach_the_clips(centaur):
+@pytest.mark.slow
+def test_recipe_completion_options_reach_the_clips():
+    """The recipe's "completion" object reaches the stage: the paper's argmax (no jump cost, no
+    crossfade) jitters more than the defaults. On humanoid_tail, the quickest sample mix."""
     import json
-    r, _ = centaur
-    recipe = json.loads((SAMPLES / "centaur.mix.json").read_text())
+    r = mixed_sample("humanoid_tail")
+    recipe = json.loads((SAMPLES / "humanoid_tail.mix.json").read_text())
     recipe["completion"] = {"jump_cost": 0, "crossfade": 0}
     for spec in recipe["models"].values():
         spec["path"] = str(SAMPLES / spec["path"])

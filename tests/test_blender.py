@@ -26,6 +26,38 @@ def _blender(glb, out, clip, time):
     return json.loads(Path(out).read_text())
 
 
+# inspect_glb.py run on each job in turn inside one Blender: it starts from the factory
+# settings every time, as a fresh Blender does.
+_MANY = """import json, runpy, sys, traceback
+jobs = json.loads(sys.argv[sys.argv.index("--") + 1])
+for job in jobs:
+    sys.argv = [sys.argv[0], "--", *job]
+    try:
+        runpy.run_path(SCRIPT, run_name="__main__")
+    except Exception:
+        with open(job[1] + ".error", "w") as f:
+            f.write(traceback.format_exc())
+"""
+
+
+def _blender_many(jobs) -> dict:
+    """``_blender`` for many (glb, out, clip, time) jobs with one Blender start (about a second
+    each otherwise): {glb: what inspect_glb.py wrote, or the error text of that job}."""
+    exe = shutil.which("blender")
+    if exe is None:
+        pytest.skip("blender not installed (apt-get install blender python3-numpy); .ci/run installs it")
+    args = [(str(glb), str(out), clip, str(time)) for glb, out, clip, time in jobs]
+    code = _MANY.replace("SCRIPT", repr(str(SCRIPT)))
+    r = subprocess.run([exe, "-b", "--factory-startup", "--python-exit-code", "1", "--python-expr", code, "--",
+                        json.dumps(args)], capture_output=True, text=True, timeout=300 * len(jobs))
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    found = {}
+    for (glb, *_), (_, info, _, _) in zip(jobs, args):
+        error = Path(info + ".error")
+        found[glb] = error.read_text() if error.exists() else json.loads(Path(info).read_text())
+    return found
+
+
 @pytest.mark.parametrize("name,clip,time", [("cesium_man", "", 1.0), ("fox", "Walk", 0.5)])
 def test_blender_imports_our_output(tmp_path, name, clip, time):
     m = read(asset(name))
@@ -51,9 +83,9 @@ def test_blender_imports_our_output(tmp_path, name, clip, time):
 
 
 def test_blender_imports_a_mix(tmp_path):
-    from conftest import ROOT
-    from skinmixer import mix, save
-    r = mix(ROOT / "sample_assets" / "centaur.mix.json")
+    from conftest import mixed_sample
+    from skinmixer import save
+    r = mixed_sample("centaur")                        # the session's mix, only read here
     glb = tmp_path / "centaur.glb"
     save(r.model, glb)
     info = _blender(glb, tmp_path / "info.json", "horse.walk", 0.3)

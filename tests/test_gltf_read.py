@@ -125,7 +125,7 @@ def test_normalized_integer_weights(tmp_path, ctype):
 
 @pytest.mark.parametrize("interp", ["STEP", "CUBICSPLINE", "LINEAR"])
 def test_samplers(tmp_path, interp):
-    from skinmixer.skinning import sample_track
+    from skinmixer.keyframes import sample_track
     m = read(_write(tmp_path, simple_skin(interpolation=interp).glb()))
     tr = m.clips[0].tracks[0]
     assert tr.interpolation == interp

@@ -2,13 +2,16 @@
 
 import json
 
-from conftest import ROOT, assert_valid
+import pytest
+
+from conftest import ROOT, assert_valid, mixed_sample
 from skinmixer.cli import main
-from skinmixer.gltf import read
+from skinmixer.gltf import read, to_glb_bytes
 
 SAMPLES = ROOT / "sample_assets"
 
 
+@pytest.mark.slow
 def test_mix_sample_centaur(tmp_path, capsys):
     out, rep = tmp_path / "c.glb", tmp_path / "c.json"
     assert main(["mix", str(SAMPLES / "centaur.mix.json"), "-o", str(out), "--report", str(rep)]) == 0
@@ -22,11 +25,12 @@ def test_mix_sample_centaur(tmp_path, capsys):
         assert key in r
     assert r["mesh"]["open_seam_edges"] == 0 and r["skeleton"]["joints"] == 42
     assert set(r["inputs"]) == {"horse", "human"} and len(r["inputs"]["human"]["sha256"]) == 64
-    again = tmp_path / "d.glb"
-    assert main(["--quiet", "mix", str(SAMPLES / "centaur.mix.json"), "-o", str(again)]) == 0
-    assert out.read_bytes() == again.read_bytes()          # deterministic
+    # Deterministic: the same bytes as the session's own, independent mix of the recipe
+    # (skinmixer.mix, computed once for the tests that read it).
+    assert out.read_bytes() == to_glb_bytes(mixed_sample("centaur").model)
 
 
+@pytest.mark.slow
 def test_mix_inline_and_refusals(tmp_path, capsys):
     h, q = str(SAMPLES / "humanoid.glb"), str(SAMPLES / "quadruped.glb")
     out = tmp_path / "t.glb"
@@ -42,27 +46,49 @@ def test_interrupted_mix_leaves_nothing(tmp_path):
     import signal
     import subprocess
     import sys
-    import time
     out = tmp_path / "c.glb"
+    # SIGINT as a terminal delivers it, even where the suite runs as a background job (which
+    # starts with SIGINT ignored, and a child inherits that).
     p = subprocess.Popen([sys.executable, "-m", "skinmixer", "mix", str(SAMPLES / "centaur.mix.json"), "-o", str(out)],
-                         stderr=subprocess.PIPE, text=True)
-    time.sleep(1.0)                                  # inside the surface stage
+                         stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    # One line per finished stage: after "plan" the child is inside the surface stage, with
+    # the weights, the animations, the report and the write still to come.
+    seen = []
+    for line in p.stderr:
+        seen.append(line)
+        if line.startswith("skinmixer: info: plan"):
+            break
+    assert seen and seen[-1].startswith("skinmixer: info: plan"), seen
     p.send_signal(signal.SIGINT)
-    _, err = p.communicate(timeout=60)
-    assert p.returncode in (130, 0)
-    if p.returncode == 130:
-        assert not out.exists() and "interrupted" in err and "Traceback" not in err
+    _, err = p.communicate(timeout=300)              # only a guard against a hang
+    assert p.returncode == 130, "".join(seen) + err
+    assert not out.exists() and "interrupted" in err and "Traceback" not in err
     assert not [f for f in tmp_path.iterdir() if f.name.startswith(".")]
 
 
-def test_preview_is_fast_and_valid(tmp_path):
-    import time
-
+def test_preview_skips_the_fusion_and_is_valid(tmp_path, monkeypatch):
+    """--preview runs no fusion (what makes it quick): the inputs' own faces, seams open."""
+    import skinmixer.pipeline
     from skinmixer import mix, save
-    t = time.perf_counter()
+    from skinmixer.geometry.edges import edge_counts, weld_by_position
+    from skinmixer.metrics.mesh import face_provenance
+
+    fused = mixed_sample("centaur")                  # the session's full mix, before fusing is barred
+
+    def no_fusion(*args, **kwargs):
+        raise AssertionError("the preview ran the surface fusion")
+    monkeypatch.setattr(skinmixer.pipeline, "fuse", no_fusion)
     r = mix(SAMPLES / "centaur.mix.json", preview=True)
-    assert time.perf_counter() - t < 1.0
     assert r.report["mesh"]["junction_faces"] == 0 and len(r.model.clips) == 6
+    mesh = r.model.mesh
+    fm, _ = face_provenance(mesh.positions, mesh.triangles, [r.plan.models[n].mesh for n in r.surface.models])
+    assert (fm >= 0).all()                           # every face verbatim from an input
+    # Seams open: more border edges than the fused mix, whose seams are closed.
+    def borders(m):
+        _, counts = edge_counts(weld_by_position(m.positions)[m.triangles])
+        return int((counts == 1).sum())
+    assert borders(mesh) > borders(fused.model.mesh)
     save(r.model, tmp_path / "p.glb")
     assert_valid(tmp_path / "p.glb")
 
@@ -70,7 +96,9 @@ def test_preview_is_fast_and_valid(tmp_path):
 def test_json_log_lines_for_engine_hooks(tmp_path, capsys):
     out = tmp_path / "t.glb"
     h, q = str(SAMPLES / "humanoid.glb"), str(SAMPLES / "quadruped.glb")
-    assert main(["--log-format", "json", "mix", h, q, "--attach", "humanoid:pelvis=quadruped:tail_01", "-o", str(out)]) == 0
+    # --preview: every stage logs as in a full mix (test_mix_sample_centaur), without the fusion's second.
+    assert main(["--log-format", "json", "mix", h, q, "--attach", "humanoid:pelvis=quadruped:tail_01", "-o", str(out),
+                 "--preview"]) == 0
     lines = [json.loads(x) for x in capsys.readouterr().err.splitlines()]
     messages = [x["message"] for x in lines]
     assert any(m.startswith("surface") for m in messages) and any(m.startswith("wrote") for m in messages)

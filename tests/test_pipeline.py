@@ -8,32 +8,29 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from conftest import REAL_MIXES, ROOT, assert_valid, mixed
-from skinmixer import mix, save
+from conftest import REAL_MIXES, ROOT, mixed, mixed_sample, sample_marks, validate
+from skinmixer import save
 from skinmixer.gltf import read
 from skinmixer.metrics import model_mesh_metrics, weight_metrics
 from skinmixer.skinning import pose
 
 SAMPLE_RECIPES = sorted(p.name[:-len(".mix.json")] for p in (ROOT / "sample_assets").glob("*.mix.json"))
-CASES = [f"real:{n}" for n in sorted(REAL_MIXES)] + [f"sample:{n}" for n in SAMPLE_RECIPES]
+CASES = ([pytest.param(f"real:{n}", marks=pytest.mark.slow) for n in sorted(REAL_MIXES)]
+         + [pytest.param(f"sample:{n}", marks=sample_marks(n)) for n in SAMPLE_RECIPES])
 _cache = {}
 
 
 @pytest.fixture(params=CASES)
 def written(request, tmp_path_factory):
-    """(result, path of the written glb) of one case, mixed once per session."""
+    """(result, path of the written glb) of one case: the session's shared mix, written once."""
     case = request.param
     if case not in _cache:
         kind, name = case.split(":")
-        r = mixed(name) if kind == "real" else mix(ROOT / "sample_assets" / f"{name}.mix.json")
+        r = mixed(name) if kind == "real" else mixed_sample(name)
         path = tmp_path_factory.mktemp("e2e") / f"{name}.glb"
         save(r.model, path)
         _cache[case] = (r, path)
     return _cache[case]
-
-
-def test_output_validates(written):
-    assert_valid(written[1])
 
 
 def test_report_is_within_the_stage_bounds(written):
@@ -84,11 +81,34 @@ def test_report_figures_hold_on_the_written_file_and_match_the_stage(written):
     assert w["preserved_weight_l1"] < 1e-6
 
 
-def test_blender_imports_it_with_every_clip(written, tmp_path):
-    from test_blender import _blender
+_reports = {}
+
+
+def test_output_validates(written):
+    path = str(written[1])
+    if path not in _reports:
+        # One validator start for every case written so far (after the tests above wrote them).
+        todo = [str(p) for _, p in _cache.values() if str(p) not in _reports]
+        _reports.update((rep["file"], rep) for rep in validate(*todo))
+    rep = _reports[path]
+    errors = [m for m in rep["messages"] if m["severity"] == 0]
+    assert rep["errors"] == 0, f"{rep['file']}: {errors[:5]}"
+
+
+_blender_infos = {}
+
+
+def test_blender_imports_it_with_every_clip(written):
+    from test_blender import _blender_many
     r, path = written
     clip = r.model.clips[0].name
-    info = _blender(path, tmp_path / "info.json", clip, 0.3)
+    if path not in _blender_infos:
+        # One Blender start for every case written so far (after the tests above wrote them).
+        todo = [(p, p.with_suffix(".blender.json"), res.model.clips[0].name, 0.3)
+                for res, p in _cache.values() if p not in _blender_infos]
+        _blender_infos.update(_blender_many(todo))
+    info = _blender_infos[path]
+    assert isinstance(info, dict), info
     assert set(info["bones"]) == set(r.model.skeleton.names)
     assert all(any(a.startswith(c.name) for a in info["actions"]) for c in r.model.clips)
     ours = pose(r.model, clip, 0.3)

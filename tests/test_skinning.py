@@ -5,8 +5,9 @@ import pytest
 
 from conftest import asset
 from skinmixer.gltf import read
+from skinmixer.keyframes import sample_track
 from skinmixer.model import Skin, Track
-from skinmixer.skinning import dqs, global_transforms, lbs, local_poses, pose, poses, sample_track, skinning_matrices
+from skinmixer.skinning import dqs, global_transforms, lbs, local_poses, pose, poses, skinning_matrices
 from skinmixer.transforms import trs_to_matrix
 
 

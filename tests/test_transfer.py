@@ -8,9 +8,13 @@ from skinmixer.pipeline import mix
 from skinmixer.skinning import pose
 
 SAMPLES = ROOT / "sample_assets"
-@pytest.fixture(scope="module", params=sorted(REAL_MIXES))
+@pytest.fixture(scope="module", params=[pytest.param(n, marks=pytest.mark.slow) for n in sorted(REAL_MIXES)]
+                + ["sample:centaur"])
 def result(request):
-    return mixed(request.param)
+    """The session's shared mix (read only): the real-asset ones, and the sample centaur."""
+    from conftest import mixed_sample
+    name = request.param
+    return mixed_sample(name[len("sample:"):]) if name.startswith("sample:") else mixed(name)
 
 
 def test_weights_are_valid(result):
@@ -87,6 +91,7 @@ def test_seam_colour_is_continuous(result):
     assert np.median(diff) < 0.12, np.median(diff)
 
 
+@pytest.mark.slow
 def test_morph_targets_survive_a_mix(tmp_path):
     """robot_expressive's face shapes ride along when its head is grafted (zero off the head)."""
     asset("robot_expressive")

@@ -98,9 +98,9 @@ GOLDEN_CASES = {
 
 
 def _model(name):
-    if name == "centaur":
-        from skinmixer import mix
-        return mix(SAMPLES / "centaur.mix.json").model
+    if name == "centaur":                   # the session's mix of the sample recipe, only read here
+        from conftest import mixed_sample
+        return mixed_sample("centaur").model
     if name == "fox":                       # a real third-party asset (skipped where absent)
         from conftest import asset
         from skinmixer.gltf import read
@@ -164,19 +164,25 @@ if __name__ == "__main__" and "--regenerate" in sys.argv:
         print("wrote", GOLDENS / f"{case}.png")
 
 
+@pytest.mark.slow
+@pytest.mark.gpu
 def test_view_window_under_xvfb(tmp_path):
     import os
     import shutil
     import subprocess
-    import time as _time
     if shutil.which("Xvfb") is None:
         pytest.skip("Xvfb not installed (apt-get install xvfb); .ci/run installs it")
     pytest.importorskip("glfw")
-    display = ":%d" % (90 + os.getpid() % 50)
-    xvfb = subprocess.Popen(["Xvfb", display, "-screen", "0", "800x600x24", "-nolisten", "tcp"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    # Xvfb picks a free display and writes its number to the pipe once it accepts clients.
+    ready, w = os.pipe()
+    xvfb = subprocess.Popen(["Xvfb", "-displayfd", str(w), "-screen", "0", "800x600x24", "-nolisten", "tcp"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, pass_fds=(w,))
+    os.close(w)
     try:
-        _time.sleep(1.0)
+        with os.fdopen(ready) as f:
+            number = f.readline().strip()
+        assert number.isdigit(), f"Xvfb did not start (exit code {xvfb.poll()})"
+        display = f":{number}"
         shot = tmp_path / "view.png"
         env = dict(os.environ, DISPLAY=display)
         r = subprocess.run([sys.executable, "-m", "skinmixer", "view", str(SAMPLES / "bird.glb"), "--max-frames", "4",
@@ -187,6 +193,7 @@ def test_view_window_under_xvfb(tmp_path):
         assert (np.abs(img - img[0, 0]).sum(axis=2) > 30).mean() > 0.01      # the bird is drawn
     finally:
         xvfb.terminate()
+        xvfb.wait(timeout=60)
     env = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
     r = subprocess.run([sys.executable, "-m", "skinmixer", "view", str(SAMPLES / "bird.glb")], env=env,
                        capture_output=True, text=True, timeout=60)

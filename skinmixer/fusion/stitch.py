@@ -17,7 +17,7 @@ import numpy as np
 from ..geometry.components import face_components
 from ..geometry.edges import edge_counts
 from ..geometry.loft import fan, loft
-from ..geometry.loops import border_loops, pair_loops, simple_loops
+from ..geometry.loops import border_loops, loop_area_vector, pair_loops, simple_loops
 from ..geometry.shadow import shadow
 from ..geometry.trim import keep_near
 from ..options import FusionParams
@@ -131,9 +131,7 @@ def stitch(names, models, pres, keep, SV, SF, h, params: FusionParams, holes: in
     flipped = 0
     for i, j in pairs:
         L, C = L_loops[i], C_loops[j]
-        aL = np.cross(allV[L], np.roll(allV[L], -1, axis=0)).sum(0)
-        aC = np.cross(allV[C], np.roll(allV[C], -1, axis=0)).sum(0)
-        if aL @ aC > 0:      # same direction: the junction piece is inside out; keep P's winding
+        if loop_area_vector(allV[L]) @ loop_area_vector(allV[C]) > 0:      # same direction: the junction piece is inside out; keep P's winding
             C = C[::-1]
             flipped += 1
         new_tris.append(loft(L, C, allV[L], allV[C]))

@@ -139,3 +139,9 @@ def pair_loops(L: list[np.ndarray], C: list[np.ndarray], step: float, max_distan
         used_c.add(j)
         pairs.append((i, j))
     return pairs, [i for i in range(len(L)) if i not in used_l], [j for j in range(len(C)) if j not in used_c]
+
+
+def loop_area_vector(points: np.ndarray) -> np.ndarray:
+    """(3,) twice the vector area of a closed polyline (k, 3): its normal, scaled by its
+    area, pointing the way the loop winds counter-clockwise."""
+    return np.cross(points, np.roll(points, -1, axis=0)).sum(axis=0)

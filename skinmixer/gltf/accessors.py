@@ -22,6 +22,11 @@ NAMES = {5120: "BYTE", 5121: "UNSIGNED_BYTE", 5122: "SHORT", 5123: "UNSIGNED_SHO
 MAX_ELEMENTS = 1 << 26    # 67 M elements per accessor: far above a 10 M vertex cap
 FLOAT = (5126,)
 INTS = (5121, 5123, 5125)
+# Integer component-type groups of the vertex and animation accessors (glTF normalizes
+# only 8 and 16 bit integers, signed or not).
+NORMALIZABLE_INTS = (5120, 5121, 5122, 5123)   # BYTE, UNSIGNED_BYTE, SHORT, UNSIGNED_SHORT
+U8_U16 = (5121, 5123)                          # UNSIGNED_BYTE, UNSIGNED_SHORT
+I8_I16 = (5120, 5122)                          # BYTE, SHORT: signed values (normals, deltas)
 
 
 def _normalized_to_float(a: np.ndarray, ctype: int) -> np.ndarray:

@@ -7,7 +7,8 @@ Layout of the output (what engines and the Khronos validator expect):
 * one mesh, one primitive per material, all primitives sharing the vertex attributes
   (so vertices on a material border stay shared, and a read-back gives the same mesh);
 * weights sorted, capped to 4 per vertex and renormalized *in float32*, so each sum is
-  1 within the validator's 2e-7 per weight; ``JOINTS_0`` as u8 or u16;
+  1 within the validator's 2e-7 per weight (a vertex with no weight gets 1 on joint 0);
+  ``JOINTS_0`` as u8 or u16;
 * one animation per clip, LINEAR / STEP / CUBICSPLINE samplers as the clip has them,
   keyframe-time accessors shared between tracks with equal times, min / max set;
 * materials, textures, samplers and images carried through.
@@ -25,8 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..model import Model, MorphTrack
-from ..skinning import sample_track
+from ..keyframes import sample_track
+from ..model import Materials, Model, MorphTrack, cap_influences
 from ..transforms import invert_affine, quat_normalize
 
 ARRAY_BUFFER, ELEMENT_ARRAY_BUFFER = 34962, 34963
@@ -77,16 +78,17 @@ def _num(x) -> float | int:
     return int(x) if x.is_integer() and abs(x) < 2**53 else x
 
 
-def _cap_weights(joints: np.ndarray, weights: np.ndarray):
-    """(V, 4) joints and float32 weights: the 4 largest, summing to 1 in float32."""
-    order = np.argsort(-weights, axis=1, kind="stable")[:, :MAX_WRITE_INFLUENCES]
-    j = np.take_along_axis(joints, order, 1)
-    w = np.take_along_axis(weights, order, 1)
-    if j.shape[1] < 4:
-        j = np.pad(j, ((0, 0), (0, 4 - j.shape[1])))
-        w = np.pad(w, ((0, 0), (0, 4 - w.shape[1])))
-    w = np.where(w > 0, w, 0.0)
-    w = w / w.sum(axis=1, keepdims=True)
+def _cap_weights(joints: np.ndarray, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``JOINTS_0`` / ``WEIGHTS_0`` of (V, K) influences.
+
+    Returns
+    -------
+    joints : (V, 4) int, weights : (V, 4) float32: the 4 largest, summing to 1 in float32.
+    """
+    j, w = cap_influences(joints, weights, MAX_WRITE_INFLUENCES)
+    # glTF requires the weights of a skinned vertex to sum to 1: a vertex with no weight
+    # left is bound to joint 0 (j is already 0 there) rather than written as zeros.
+    w[w.sum(axis=1) == 0, 0] = 1.0
     w32 = w.astype(np.float32)
     # Put the float32 rounding residual on the largest weight.
     residual = 1.0 - w32.astype(np.float64).sum(axis=1)
@@ -117,7 +119,37 @@ def to_glb_bytes(model: Model, generator: str | None = None) -> bytes:
     from .. import __version__
 
     b = _Builder()
-    sk, mesh, skin = model.skeleton, model.mesh, model.skin
+    sk, mesh = model.skeleton, model.mesh
+    J = sk.n_joints
+    nodes, scene_nodes, skeleton_root = _skeleton_nodes(model)
+    ibm = invert_affine(sk.bind_matrices)
+    ibm[:, 3] = [0, 0, 0, 1]
+    ibm_acc = b.accessor(ibm.transpose(0, 2, 1).reshape(J, 16).astype(np.float32), "MAT4", 5126)
+    gmesh = _mesh(b, model)
+    mesh_node = len(nodes)
+    nodes.append({"name": model.name, "mesh": 0, "skin": 0})
+    scene_nodes.append(mesh_node)
+    gltf: dict = {
+        "asset": {"version": "2.0", "generator": generator or f"skinmixer {__version__}"},
+        "scene": 0,
+        "scenes": [{"name": model.name, "nodes": scene_nodes}],
+        "nodes": nodes,
+        "meshes": [gmesh],
+        "skins": [{"name": model.name, "inverseBindMatrices": ibm_acc, "joints": list(range(J)),
+                   "skeleton": skeleton_root}],
+    }
+    animations = [_animation(b, clip, mesh_node, len(mesh.morph_targets),
+                             np.array([t.weight for t in mesh.morph_targets])) for clip in model.clips]
+    animations = [a for a in animations if a["channels"]]
+    if animations:
+        gltf["animations"] = animations
+    gltf.update(_materials(b, model.materials))
+    return _glb(gltf, b)
+
+
+def _skeleton_nodes(model: Model) -> tuple[list[dict], list[int], int]:
+    """The joints as nodes ``0 .. J-1``, the scene's root nodes and the skin's skeleton root."""
+    sk = model.skeleton
     J = sk.n_joints
     nodes: list[dict] = []
     kids = sk.children()
@@ -134,10 +166,12 @@ def to_glb_bytes(model: Model, generator: str | None = None) -> bytes:
         nodes.append({"name": f"{model.name}_skeleton", "children": roots})
         skeleton_root = len(nodes) - 1
         scene_nodes = [skeleton_root]
-    ibm = invert_affine(sk.bind_matrices)
-    ibm[:, 3] = [0, 0, 0, 1]
-    ibm_acc = b.accessor(ibm.transpose(0, 2, 1).reshape(J, 16).astype(np.float32), "MAT4", 5126)
-    # Vertex attributes, shared by every primitive
+    return nodes, scene_nodes, skeleton_root
+
+
+def _mesh(b: _Builder, model: Model) -> dict:
+    """The one glTF mesh: shared vertex attributes and morph targets, a primitive per material."""
+    mesh, skin = model.mesh, model.skin
     pos = mesh.positions.astype(np.float32)
     attrs = {"POSITION": b.accessor(pos, "VEC3", 5126, ARRAY_BUFFER, minmax=True)}
     if mesh.normals is not None:
@@ -147,7 +181,7 @@ def to_glb_bytes(model: Model, generator: str | None = None) -> bytes:
     for k, c in enumerate(mesh.colors):
         attrs[f"COLOR_{k}"] = b.accessor(np.clip(c, 0, 1).astype(np.float32), "VEC4", 5126, ARRAY_BUFFER)
     jw, ww = _cap_weights(skin.joints, skin.weights)
-    jtype, jdtype = (5121, np.uint8) if J <= 256 else (5123, np.uint16)
+    jtype, jdtype = (5121, np.uint8) if model.skeleton.n_joints <= 256 else (5123, np.uint16)
     attrs["JOINTS_0"] = b.accessor(jw.astype(jdtype), "VEC4", jtype, ARRAY_BUFFER)
     attrs["WEIGHTS_0"] = b.accessor(ww, "VEC4", 5126, ARRAY_BUFFER)
     targets = []
@@ -172,30 +206,18 @@ def to_glb_bytes(model: Model, generator: str | None = None) -> bytes:
     if targets:
         gmesh["weights"] = [_num(t.weight) for t in mesh.morph_targets]
         gmesh["extras"] = {"targetNames": [t.name for t in mesh.morph_targets]}
-    mesh_node = len(nodes)
-    nodes.append({"name": model.name, "mesh": 0, "skin": 0})
-    scene_nodes.append(mesh_node)
-    gltf: dict = {
-        "asset": {"version": "2.0", "generator": generator or f"skinmixer {__version__}"},
-        "scene": 0,
-        "scenes": [{"name": model.name, "nodes": scene_nodes}],
-        "nodes": nodes,
-        "meshes": [gmesh],
-        "skins": [{"name": model.name, "inverseBindMatrices": ibm_acc, "joints": list(range(J)),
-                   "skeleton": skeleton_root}],
-    }
-    animations = [_animation(b, clip, mesh_node, len(mesh.morph_targets),
-                             np.array([t.weight for t in mesh.morph_targets])) for clip in model.clips]
-    animations = [a for a in animations if a["channels"]]
-    if animations:
-        gltf["animations"] = animations
-    mats = model.materials
+    return gmesh
+
+
+def _materials(b: _Builder, mats: Materials) -> dict:
+    """The root's materials, textures, samplers, images (into the BIN chunk) and extensionsUsed."""
+    out: dict = {}
     if mats.materials:
-        gltf["materials"] = mats.materials
+        out["materials"] = mats.materials
     if mats.textures:
-        gltf["textures"] = mats.textures
+        out["textures"] = mats.textures
     if mats.samplers:
-        gltf["samplers"] = mats.samplers
+        out["samplers"] = mats.samplers
     if mats.images:
         images = []
         for img in mats.images:
@@ -203,9 +225,14 @@ def to_glb_bytes(model: Model, generator: str | None = None) -> bytes:
             if img.name:
                 entry["name"] = img.name
             images.append(entry)
-        gltf["images"] = images
+        out["images"] = images
     if mats.extensions:
-        gltf["extensionsUsed"] = list(mats.extensions)
+        out["extensionsUsed"] = list(mats.extensions)
+    return out
+
+
+def _glb(gltf: dict, b: _Builder) -> bytes:
+    """The glb container: header, JSON chunk (the buffer's views and accessors added), BIN chunk."""
     pad = (-len(b.blob)) % 4
     b.blob += b"\0" * pad
     gltf["accessors"] = b.accessors

@@ -52,11 +52,14 @@ def far_field_error(model: Model, clip: Clip, src: Model, src_clip: Clip, source
     Go = global_transforms(model.skeleton, *local_poses(model.skeleton, clip, t))
     Gs = global_transforms(src.skeleton, *local_poses(src.skeleton, src_clip, t))
     k = first[ok]
-    to_top_o = invert_affine(Go[:, k])                     # (N, n, 4, 4) per vertex: its part's top frame
-    to_top_s = invert_affine(Gs[:, source_joint[k]])
-    a = np.einsum("tnab,tnb->tna", to_top_o[..., :3, :3], A) + to_top_o[..., :3, 3]
-    b = np.einsum("tnab,tnb->tna", to_top_s[..., :3, :3], B) + to_top_s[..., :3, 3]
-    return float(np.linalg.norm(a - b, axis=2).max()) / diagonal
+    err = 0.0
+    for top_k in np.unique(k):                             # each part in its top joint's frame
+        sel = k == top_k
+        to_o, to_s = invert_affine(Go[:, top_k]), invert_affine(Gs[:, source_joint[top_k]])     # (N, 4, 4)
+        a = np.einsum("tab,tnb->tna", to_o[:, :3, :3], A[:, sel]) + to_o[:, None, :3, 3]
+        b = np.einsum("tab,tnb->tna", to_s[:, :3, :3], B[:, sel]) + to_s[:, None, :3, 3]
+        err = max(err, float(np.linalg.norm(a - b, axis=2).max()))
+    return err / diagonal
 
 
 def jitter_ratio(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: float, cache: dict) -> float:

@@ -5,7 +5,7 @@ and checked against what the stage says it did."""
 import numpy as np
 import pytest
 
-from conftest import ASSETS, REAL_MIXES, ROOT, asset, mixed, mixed_sample
+from conftest import ASSETS, REAL_MIXES, ROOT, asset, mixed, mixed_sample, sample_marks
 from real_mixes import HARD_MIXES, SURFACE_MIXES
 from skinmixer.fusion import fuse
 from skinmixer.geometry.edges import weld_by_position
@@ -37,7 +37,12 @@ def measured(plan, s):
                         s.models, s.facts["voxel"], plan.recipe.fusion)
 
 
-@pytest.fixture(scope="module", params=sorted(REAL_MIXES) + sorted(SURFACE_MIXES) + [f"sample:{n}" for n in SAMPLES])
+# The real-asset mixes are slow (seconds each); most sample mixes are in the quick loop.
+CASES = ([pytest.param(n, marks=pytest.mark.slow) for n in sorted(REAL_MIXES) + sorted(SURFACE_MIXES)]
+         + [pytest.param(f"sample:{n}", marks=sample_marks(n)) for n in SAMPLES])
+
+
+@pytest.fixture(scope="module", params=CASES)
 def case(request):
     name = request.param
     if name.startswith("sample:"):
@@ -131,12 +136,14 @@ def test_birth_records_cover_junction(case):
     assert np.allclose(j.bary.sum(axis=2)[j.face >= 0], 1.0)
 
 
+@pytest.mark.slow
 def test_fusion_is_deterministic():
     a = fused(*REAL_MIXES["tail"])[1]
     b = mixed("tail").surface
     assert np.array_equal(a.positions, b.positions) and np.array_equal(a.triangles, b.triangles)
 
 
+@pytest.mark.slow
 def test_fusion_params_reach_the_stage():
     """A recipe's "fusion" object is the stage's: a coarser voxel gives a coarser junction."""
     models, actions = REAL_MIXES["tail"]
@@ -158,6 +165,7 @@ def test_a_mesh_coarser_than_its_part_still_gives_a_closed_surface():
     assert s.facts["voxel"] < 0.8 * 2.2 / 2
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["robot_centaur", "robot_arm_on_cesium"])
 def test_hard_mixes_still_close(name):
     """Fan caps may be needed (and reported), but the seam is closed, manifold and adds no hole."""

@@ -3,24 +3,13 @@
 import numpy as np
 
 from conftest import ROOT
+from shapes import quad_grid
 from skinmixer.gltf import read
 from skinmixer.fusion.presence import model_presence, open_close, smooth_presence
 
 
-def _grid(n=6):
-    """A flat n x n quad grid, triangulated: vertices ((n+1)^2, 3), triangles (2 n^2, 3)."""
-    xs = np.arange(n + 1)
-    V = np.array([[x, y, 0.0] for y in xs for x in xs])
-    F = []
-    for y in range(n):
-        for x in range(n):
-            a = y * (n + 1) + x
-            F += [[a, a + 1, a + n + 2], [a, a + n + 2, a + n + 1]]
-    return V, np.array(F)
-
-
 def test_smoothing_keeps_snapped_values():
-    V, F = _grid()
+    V, F = quad_grid(6)
     p = np.clip(V[:, 0] / 6.0, 0, 1)
     p[0] = 0.01                                  # snaps to 0
     q = smooth_presence(p, F)
@@ -30,7 +19,7 @@ def test_smoothing_keeps_snapped_values():
 
 
 def test_open_close_removes_specks_and_fills_pinholes():
-    V, F = _grid(8)
+    V, F = quad_grid(8)
     sel = np.ones(len(F), dtype=bool)
     sel[40] = False                              # a pinhole
     allowed = np.ones(len(F), dtype=bool)

@@ -45,3 +45,10 @@ def test_pairing_matches_nearest_loops_one_to_one():
     assert sorted(pairs) == [(0, 1), (1, 0)] and not lone_l and not lone_c
     _, lone_l, lone_c = pair_loops(L, C[:1], 0.1, 1.0)
     assert lone_l == [0] and lone_c == []
+
+
+def test_loop_area_vector_is_the_normal_times_twice_the_area():
+    from skinmixer.geometry.loops import loop_area_vector
+    square = np.array([[0, 0, 0], [2, 0, 0], [2, 2, 0], [0, 2, 0]], float)
+    assert np.allclose(loop_area_vector(square), [0, 0, 8])
+    assert np.allclose(loop_area_vector(square[::-1]), [0, 0, -8])

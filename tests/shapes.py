@@ -1,4 +1,4 @@
-"""Tiny synthetic meshes shared by the geometry tests."""
+"""Tiny synthetic meshes shared by the tests."""
 
 import numpy as np
 
