@@ -15,7 +15,7 @@ from .model import Model
 
 # What the fusion stage did (its facts), reported beside the measured figures.
 FUSION_FACTS = ("voxel", "grid", "loops_cut", "loops_junction", "loops_paired", "holes_opened", "fallback_caps",
-                "fallback_flipped", "quad_pairs", "remesh_ops")
+                "fallback_flipped", "quad_pairs", "remesh_ops", "seam_vertices")
 
 
 def skeleton_section(plan) -> dict:

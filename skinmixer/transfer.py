@@ -24,6 +24,7 @@ from .model import Materials, MorphTarget, Skin, cap_influences
 from .plan import Plan
 from .fusion import Surface
 from .textures import BaseColor
+from .geometry.edges import weld_by_position
 from .geometry.normals import vertex_normals
 
 MAX_INFLUENCES = 4
@@ -238,11 +239,43 @@ def _uvs_and_colors(plan: Plan, s: Surface, junction: np.ndarray,
                 faces = s.junction.face[mi, junction[use]]
                 baked[use] += a[use, None] * BaseColor(plan.models[n]).at(faces, s.junction.bary[mi, junction[use]])
         colors[0][junction] = np.clip(baked, 0, 1)
+        seam, seam_colors = _seam_colors(plan, s)
+        colors[0][seam] = seam_colors
         for k in range(1, len(colors)):
             vals = {n: (plan.models[n].mesh.colors[k] if k < len(plan.models[n].mesh.colors)
                         else np.ones((plan.models[n].mesh.n_vertices, 4))) for n in s.models}
             colors[k][junction] = _interpolate(plan, s, vals, junction, alpha)
     return uvs, colors
+
+
+def _seam_colors(plan: Plan, s: Surface) -> tuple[np.ndarray, np.ndarray]:
+    """The junction's copies of the preserved seam vertices (n,) and their COLOR_0 (n, 4):
+    the mean base colour (texture x factor x vertex colour) of the preserved corners at the
+    same position, so the junction starts with the colour the seam's faces show there."""
+    T = s.triangles
+    seam = np.unique(T[s.junction_faces])
+    seam = seam[s.vertex_model[seam] >= 0]
+    out = np.ones((len(seam), 4))
+    if not len(seam):
+        return seam, out
+    canon = weld_by_position(s.positions)
+    faces = np.repeat(np.nonzero(~s.junction_faces)[0], 3)
+    corner = np.tile(np.arange(3), len(faces) // 3)
+    v = T[faces, corner]
+    slot = -np.ones(len(s.positions), dtype=np.int64)
+    slot[canon[seam]] = np.arange(len(seam))
+    # Preserved corners at a seam position, of the model the seam vertex comes from.
+    near = (slot[canon[v]] >= 0) & (s.vertex_model[v] == s.vertex_model[seam[np.maximum(slot[canon[v]], 0)]])
+    faces, corner, k = faces[near], corner[near], slot[canon[v[near]]]
+    acc, cnt = np.zeros((len(seam), 4)), np.zeros(len(seam))
+    for mi, n in enumerate(s.models):
+        m = s.face_model[faces] == mi
+        if m.any():
+            np.add.at(acc, k[m], BaseColor(plan.models[n]).at(s.face_source[faces[m]], np.eye(3)[corner[m]]))
+            np.add.at(cnt, k[m], 1)
+    have = cnt > 0
+    out[have] = np.clip(acc[have] / cnt[have, None], 0, 1)
+    return seam, out
 
 
 def _face_materials(plan: Plan, s: Surface) -> tuple[Materials, np.ndarray]:

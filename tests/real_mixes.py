@@ -41,3 +41,12 @@ HARD_MIXES = {
 }
 
 ALL_MIXES = {**REAL_MIXES, **SURFACE_MIXES, **HARD_MIXES}
+
+# Removes on rigidly weighted, segmented robots: no face is fuzzy and nothing is fused, so
+# nothing blends; the pieces go or stay whole.
+RIGID_REMOVES = {
+    "beetle_thumb": ({"bot": {"path": "beetle_bot.glb"}}, [{"op": "remove", "target": "bot:rear_thumb_2.L"}]),
+    "beetle_leg": ({"bot": {"path": "beetle_bot.glb"}}, [{"op": "remove", "target": "bot:middle_upper_leg.L"}]),
+    "quadruped_robot_leg": ({"bot": {"path": "quadruped_robot.glb"}}, [{"op": "remove", "target": "bot:r-frontleg"}]),
+    "robot_head": ({"bot": {"path": "robot_expressive.glb"}}, [{"op": "remove", "target": "bot:Head"}]),
+}

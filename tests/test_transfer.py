@@ -69,25 +69,47 @@ def test_materials_and_uvs_are_carried(result):
     assert m.mesh.normals is not None and np.allclose(np.linalg.norm(m.mesh.normals, axis=1), 1, atol=1e-6)
 
 
-def test_seam_colour_is_continuous(result):
-    """Junction vertices next to a preserved vertex have nearly its base colour (texture baked)."""
+def _seam(result):
+    """The junction's seam vertices, and the base colour (texture x factor x vertex colour,
+    sampled at each corner's UV) of the preserved corners at their positions, averaged."""
+    from skinmixer.geometry.edges import weld_by_position
+    from skinmixer.metrics import junction_faces
     from skinmixer.textures import BaseColor
     m = result.model
-    F = m.mesh.triangles
-    n_pres = result.report["mesh"]["preserved_faces"]
-    colour = np.zeros((m.mesh.n_vertices, 3))
-    seen = np.zeros(m.mesh.n_vertices, dtype=bool)
-    pres_faces = np.arange(n_pres)
-    c = BaseColor(m).at(np.repeat(pres_faces, 3), np.tile(np.eye(3), (n_pres, 1)))[:, :3]
-    colour[F[pres_faces].ravel()] = c
-    seen[F[pres_faces].ravel()] = True
-    jf = F[n_pres:]
-    e = jf[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
-    jcol = m.mesh.colors[0][:, :3]
-    pairs = e[seen[e[:, 0]] & ~seen[e[:, 1]]]
+    F, J = m.mesh.triangles, junction_faces(m)
+    seam = np.unique(F[J])
+    canon = weld_by_position(m.mesh.positions)
+    pres = np.nonzero(~J)[0]
+    c = BaseColor(m).at(np.repeat(pres, 3), np.tile(np.eye(3), (len(pres), 1)))[:, :3]
+    acc, cnt = np.zeros((m.mesh.n_vertices, 3)), np.zeros(m.mesh.n_vertices)
+    np.add.at(acc, canon[F[pres].ravel()], c)
+    np.add.at(cnt, canon[F[pres].ravel()], 1)
+    seam = seam[cnt[canon[seam]] > 0]                 # junction vertices on a preserved face's corner
+    return seam, acc[canon[seam]] / cnt[canon[seam], None]
+
+
+def test_seam_vertices_have_the_colour_of_the_faces_around_them(result):
+    """No white outline (issue 14): every seam vertex of the junction shows the colour the
+    preserved faces show there, within 0.1."""
+    seam, around = _seam(result)
+    assert len(seam)
+    diff = np.abs(result.model.mesh.colors[0][seam, :3] - around).max(axis=1)
+    assert diff.max() < 0.1, (diff.max(), int((diff >= 0.1).sum()), len(seam))
+
+
+def test_seam_colour_continues_into_the_junction(result):
+    """The junction's baked colours one edge in from the seam stay near the seam's."""
+    from skinmixer.geometry.edges import face_edges
+    from skinmixer.metrics import junction_faces
+    m = result.model
+    seam, _ = _seam(result)
+    on_seam = np.zeros(m.mesh.n_vertices, dtype=bool)
+    on_seam[seam] = True
+    e = face_edges(m.mesh.triangles[junction_faces(m)])
+    pairs = e[on_seam[e[:, 0]] & ~on_seam[e[:, 1]]]
     assert len(pairs)
-    diff = np.abs(colour[pairs[:, 0]] - jcol[pairs[:, 1]]).max(axis=1)
-    print(f"seam colour difference: median {np.median(diff):.3f}, p95 {np.percentile(diff, 95):.3f}")
+    col = m.mesh.colors[0][:, :3]
+    diff = np.abs(col[pairs[:, 0]] - col[pairs[:, 1]]).max(axis=1)
     assert np.median(diff) < 0.12, np.median(diff)
 
 

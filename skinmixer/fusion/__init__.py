@@ -17,8 +17,8 @@ import numpy as np
 from ..errors import SkinmixerError
 from ..options import FusionParams
 from .cut import cut_isosurface
-from .field import blend, grid, model_fields, relations, sample
-from .junction import remesh_junction
+from .field import Samples, blend, grid, model_fields, relations, sample
+from .junction import remesh_junction, split_seam
 from .presence import fusion_region, model_presence
 from .preserve import preserved_faces
 from .preview import preview
@@ -48,6 +48,8 @@ def fuse(plan, progress=None, params: FusionParams | None = None) -> Surface:
     pres = [model_presence(m, plan.geometry[n], params=params) for n, m in zip(names, models)]
     fused = np.array([plan.skeleton.bind_matrices[j, :3, 3] for j, o in enumerate(plan.origins) if len(o) > 1]).reshape(-1, 3)
     region, h = fusion_region(models, pres, fused, params)
+    if region is None:
+        return _whole_pieces(names, models, pres, h, params, timings, t0)
     pres = [model_presence(m, plan.geometry[n], region, params) for n, m in zip(names, models)]
     lap("presence")
     union, linked = relations(plan.recipe.actions, names)
@@ -74,9 +76,26 @@ def fuse(plan, progress=None, params: FusionParams | None = None) -> Surface:
                              "blended away and the fused surface is empty); check the recipe's joints")
     lap("stitch")
     remesh_junction(out, MV, MF, h, params, progress)
+    split_seam(out)
     lap("remesh")
     out.junction = sample(fields, out.positions)
     lap("birth")
     timings["total"] = time.perf_counter() - t0
     out.facts.update({"voxel": h, "grid": list(dims), "timings_s": {k: round(v, 4) for k, v in timings.items()}})
+    return out
+
+
+def _whole_pieces(names, models, pres, h, params, timings, t0) -> Surface:
+    """The surface when nothing blends: every piece was decided whole (kept or dropped), so
+    the kept pieces are the output, closed where they were closed, with no junction."""
+    keep = [p.decided == 1 for p in pres]
+    out = stitch(names, models, pres, keep, np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64), h, params)
+    if not len(out.triangles):
+        raise SkinmixerError("the mix keeps no geometry (every piece of the inputs was removed); check the "
+                             "recipe's joints")
+    M, V = len(names), len(out.positions)
+    out.junction = Samples(np.zeros((M, V)), np.zeros((M, V)), -np.ones((M, V), dtype=np.int64), np.zeros((M, V, 3)))
+    timings["total"] = time.perf_counter() - t0
+    out.facts.update({"voxel": h, "grid": [0, 0, 0], "quad_pairs": 0,
+                      "timings_s": {k: round(v, 4) for k, v in timings.items()}})
     return out

@@ -106,3 +106,28 @@ def _replace_junction(s: Surface, RV, RF, local, used, n_pres: int, params: Fusi
     vs = np.concatenate([s.vertex_source, np.full(n_new, -1)])
     s.positions, s.vertex_model, s.vertex_source = positions[used_v], vm[used_v], vs[used_v]
     s.facts["quad_pairs"] = len(pairs)
+
+
+def split_seam(s: Surface) -> None:
+    """Give the junction faces their own copies of the preserved seam vertices, in place.
+
+    A seam vertex is shared by preserved and junction faces; one COLOR_0 cannot be both the
+    preserved material's neutral white and the junction's baked colour, so the junction
+    faded to white at every seam. The copies keep the preserved vertex's provenance (model,
+    source vertex): they get its weights, normal and morph offsets exactly, so the seam
+    stays closed under skinning, and transfer bakes their colour (paper section 7.2).
+    """
+    junction = s.junction_faces
+    seam = np.unique(s.triangles[junction])
+    seam = seam[s.vertex_model[seam] >= 0]
+    if not len(seam):
+        s.facts["seam_vertices"] = 0
+        return
+    copy = -np.ones(len(s.positions), dtype=np.int64)
+    copy[seam] = len(s.positions) + np.arange(len(seam))
+    JF = s.triangles[junction]
+    s.triangles[junction] = np.where(copy[JF] >= 0, copy[JF], JF)
+    s.positions = np.vstack([s.positions, s.positions[seam]])
+    s.vertex_model = np.concatenate([s.vertex_model, s.vertex_model[seam]])
+    s.vertex_source = np.concatenate([s.vertex_source, s.vertex_source[seam]])
+    s.facts["seam_vertices"] = int(len(seam))

@@ -142,7 +142,7 @@ def open_close(selected: np.ndarray, tris: np.ndarray, n_vertices: int, allowed:
 
 
 def fusion_region(models: list[Model], pres: list[ModelPresence], fused_points: np.ndarray,
-                  params: FusionParams) -> tuple[tuple[np.ndarray, np.ndarray], float]:
+                  params: FusionParams) -> tuple[tuple[np.ndarray, np.ndarray] | None, float]:
     """The box the fields are sampled in, and the voxel size h (paper section 6.1).
 
     The box covers every fuzzy face (presence neither all 0 nor all 1) with a margin; with
@@ -154,7 +154,8 @@ def fusion_region(models: list[Model], pres: list[ModelPresence], fused_points: 
 
     Returns
     -------
-    (lo (3,), hi (3,)), h
+    (lo (3,), hi (3,)), h; the region is None where there is nothing to fuse (a remove on a
+    rigidly weighted, segmented character: every piece is kept or dropped whole)
     """
     pts = []
     for m, p in zip(models, pres):
@@ -165,6 +166,8 @@ def fusion_region(models: list[Model], pres: list[ModelPresence], fused_points: 
     if len(pts) == 0:
         pts = fused_points
     h = params.voxel_factor * min(mean_edge_length(m.mesh.positions, m.mesh.triangles) for m in models)
+    if len(pts) == 0:
+        return None, h          # nothing blends, nothing is fused: rigid pieces kept or dropped whole
     lo, hi = pts.min(0), pts.max(0)
     h = min(h, max(float((hi - lo).min()) / params.min_voxels_across, h * params.min_voxel_fraction))
     margin = max(params.region_margin * h, params.region_margin_diagonal * float(np.linalg.norm(hi - lo)))

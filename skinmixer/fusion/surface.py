@@ -20,7 +20,8 @@ class Surface:
     face_model : (F,) index into ``models``, -1 for junction faces
     face_source : (F,) source triangle index for preserved faces, -1 otherwise
     vertex_model, vertex_source : (V,) the same for vertices (preserved vertices are the
-        source's own, UV-seam copies included)
+        source's own, UV-seam copies included; the junction faces use their own copies of
+        the seam vertices, with the same provenance: see fusion.junction.split_seam)
     junction : Samples at every vertex (M, V): per model signed distance, presence at the
         closest point, closest source face and its barycentrics (the transfer stage blends
         attributes with them); meaningful for junction vertices

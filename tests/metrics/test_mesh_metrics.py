@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from conftest import mixed_sample
+from skinmixer.geometry.edges import weld_by_position
 from skinmixer.metrics.mesh import face_provenance, junction_faces, mesh_metrics, model_mesh_metrics
 
 
@@ -44,9 +45,10 @@ def test_a_missing_face_at_the_seam_is_an_open_seam_edge(centaur):
     r, inputs, h = centaur
     J = junction_faces(r.model)
     T = r.model.mesh.triangles
-    # A preserved face sharing an edge with the junction.
-    jverts = set(T[J].ravel().tolist())
-    seam_face = next(f for f in np.nonzero(~J)[0] if len(jverts & set(T[f].tolist())) >= 2)
+    # A preserved face sharing an edge (welded: the junction has its own seam vertices) with the junction.
+    W = weld_by_position(r.model.mesh.positions)[T]
+    jverts = set(W[J].ravel().tolist())
+    seam_face = next(f for f in np.nonzero(~J)[0] if len(jverts & set(W[f].tolist())) >= 2)
     keep = np.arange(len(T)) != seam_face
     assert _metrics(r, inputs, h, triangles=T[keep], junction=J[keep])["open_seam_edges"] > 0
 
