@@ -57,7 +57,8 @@ def _build_one(args) -> dict:
         tmp.write_text(json.dumps(result.report, indent=2))
         os.replace(tmp, rep)
         return {"recipe": str(path), "ok": True, "output": str(glb), "report": str(rep),
-                "seconds": result.report["timings_s"]["total"]}
+                "seconds": result.report["timings_s"]["total"],
+                "warnings": [w["code"] for w in result.report["warnings"]]}
     except SkinmixerError as e:
         return {"recipe": str(path), "ok": False, "error": str(e), "kind": "input"}
     except Exception as e:    # an internal failure must not stop the other recipes

@@ -121,7 +121,7 @@ def _cmd_mix(args) -> int:
              out, result.model.skeleton.n_joints, st["vertices"], st["faces"], st["junction_faces"],
              len(result.model.clips), " (preview: seams open)" if args.preview else
              f", open seam edges {st['open_seam_edges']}")
-    return 0
+    return 3 if args.strict and result.report["warnings"] else 0
 
 
 def _cmd_build(args) -> int:
@@ -131,7 +131,8 @@ def _cmd_build(args) -> int:
 
     def progress(r):
         if r["ok"]:
-            log.info("built %s -> %s (%.1f s)", r["recipe"], r["output"], r["seconds"])
+            log.info("built %s -> %s (%.1f s)%s", r["recipe"], r["output"], r["seconds"],
+                     f", warnings: {', '.join(r['warnings'])}" if r["warnings"] else "")
         else:
             log.error("failed %s: %s", r["recipe"], r["error"])
     summary = build(args.inputs, args.out_dir, args.jobs, args.force, progress)
@@ -141,7 +142,7 @@ def _cmd_build(args) -> int:
     print(json.dumps(summary, indent=2))
     if summary["failed"]:
         return 1 if any(f.get("kind") == "internal" for f in summary["failed"]) else 2
-    return 0
+    return 3 if args.strict and any(r["warnings"] for r in summary["built"]) else 0
 
 
 def _save_image(path, frames, fps: float = 15.0):
@@ -310,12 +311,15 @@ def build_parser() -> argparse.ArgumentParser:
     mixp.add_argument("--report", metavar="REPORT.json", help="also write the quality report")
     mixp.add_argument("--preview", action="store_true",
                       help="fast preview: the inputs' faces with presence >= 1/2, no fusion (seams open)")
+    mixp.add_argument("--strict", action="store_true",
+                      help="exit 3 when the report has warnings (the glb and report are still written)")
     mixp.set_defaults(run=_cmd_mix)
     bld = sub.add_parser("build", parents=[common], help="build many recipes, skipping unchanged ones (import hook)")
     bld.add_argument("inputs", nargs="+", metavar="RECIPE_OR_DIR")
     bld.add_argument("--out-dir", required=True, metavar="DIR")
     bld.add_argument("--jobs", type=int, default=1, help="recipes built in parallel (processes)")
     bld.add_argument("--force", action="store_true", help="rebuild even if nothing changed")
+    bld.add_argument("--strict", action="store_true", help="exit 3 when a built recipe's report has warnings")
     bld.set_defaults(run=_cmd_build)
     rend = sub.add_parser("render", parents=[common], help="render a model headless to PNG (GPU LBS / DQS)")
     rend.add_argument("model", metavar="MODEL.glb")

@@ -109,6 +109,8 @@ def mix(recipe, stage=None, preview: bool = False, progress=None) -> Result:
     model = Model(rec.name, mesh, plan.skeleton, tr.skin, clips, tr.materials)
     t = time.perf_counter()
     report = build_report(plan, surf, tr, model, timings)
+    for w in report["warnings"]:
+        log.warning("%s: %s", w["code"], w["message"])
     done("report", t)
     timings["total"] = round(time.perf_counter() - t_all, 4)
     return Result(model, report, plan, surf)

@@ -10,11 +10,12 @@ import numpy as np
 
 from . import __version__
 from .metrics import far_field_error, jitter_ratio, model_mesh_metrics, weight_metrics
+from .metrics.guards import animation_warnings, mesh_warnings, scale_warnings
 from .metrics.mesh import face_provenance
 from .model import Model
 
 # What the fusion stage did (its facts), reported beside the measured figures.
-FUSION_FACTS = ("voxel", "grid", "loops_cut", "loops_junction", "loops_paired", "holes_opened", "fallback_caps",
+FUSION_FACTS = ("voxel", "voxel_nominal", "grid", "loops_cut", "loops_junction", "loops_paired", "holes_opened", "fallback_caps",
                 "fallback_flipped", "quad_pairs", "remesh_ops", "seam_vertices")
 
 
@@ -70,6 +71,11 @@ def build_report(plan, surf, transferred, model: Model, timings: dict) -> dict:
     preview = bool(surf.facts.get("preview"))
     inputs = {n: plan.models[n] for n in surf.models}
     maps = {n: plan.bone_maps[n][0] for n in surf.models}
+    mesh = mesh_section(plan, surf, model)
+    animations = [] if preview else animation_section(plan, surf, model)
+    warnings = scale_warnings(plan)
+    if not preview:
+        warnings += mesh_warnings(plan, surf, model, mesh) + animation_warnings(animations)
     return {
         "skinmixer_version": __version__,
         "name": rec.name,
@@ -77,9 +83,10 @@ def build_report(plan, surf, transferred, model: Model, timings: dict) -> dict:
                    for n, s in rec.models.items()},
         "timings_s": timings,
         "skeleton": skeleton_section(plan),
-        "mesh": mesh_section(plan, surf, model),
+        "mesh": mesh,
         "surface_timings_s": surf.facts["timings_s"],
         "weights": {**weight_metrics(model, inputs, maps),
                     "fallback_vertices": transferred.stats["fallback_vertices"]},
-        "animations": [] if preview else animation_section(plan, surf, model),
+        "animations": animations,
+        "warnings": warnings,
     }

@@ -55,6 +55,7 @@ def fuse(plan, progress=None, params: FusionParams | None = None) -> Surface:
     union, linked = relations(plan.recipe.actions, names)
     fields = model_fields(names, models, pres, union, linked)
     pts, dims, h_grid = grid(region[0], region[1], h, params.max_grid_cells)
+    nominal = h
     if h_grid > h:
         # Every later threshold is relative to the voxel actually used, or trims and loop
         # pairing work at a scale the isosurface cannot resolve.
@@ -81,7 +82,8 @@ def fuse(plan, progress=None, params: FusionParams | None = None) -> Surface:
     out.junction = sample(fields, out.positions)
     lap("birth")
     timings["total"] = time.perf_counter() - t0
-    out.facts.update({"voxel": h, "grid": list(dims), "timings_s": {k: round(v, 4) for k, v in timings.items()}})
+    out.facts.update({"voxel": h, "voxel_nominal": nominal, "grid": list(dims),
+                      "timings_s": {k: round(v, 4) for k, v in timings.items()}})
     return out
 
 
@@ -96,6 +98,6 @@ def _whole_pieces(names, models, pres, h, params, timings, t0) -> Surface:
     M, V = len(names), len(out.positions)
     out.junction = Samples(np.zeros((M, V)), np.zeros((M, V)), -np.ones((M, V), dtype=np.int64), np.zeros((M, V, 3)))
     timings["total"] = time.perf_counter() - t0
-    out.facts.update({"voxel": h, "grid": [0, 0, 0], "quad_pairs": 0,
+    out.facts.update({"voxel": h, "voxel_nominal": h, "grid": [0, 0, 0], "quad_pairs": 0,
                       "timings_s": {k: round(v, 4) for k, v in timings.items()}})
     return out

@@ -56,8 +56,8 @@ def far_field_error(model: Model, clip: Clip, src: Model, src_clip: Clip, source
     for top_k in np.unique(k):                             # each part in its top joint's frame
         sel = k == top_k
         to_o, to_s = invert_affine(Go[:, top_k]), invert_affine(Gs[:, source_joint[top_k]])     # (N, 4, 4)
-        a = np.einsum("tab,tnb->tna", to_o[:, :3, :3], A[:, sel]) + to_o[:, None, :3, 3]
-        b = np.einsum("tab,tnb->tna", to_s[:, :3, :3], B[:, sel]) + to_s[:, None, :3, 3]
+        a = A[:, sel] @ to_o[:, :3, :3].transpose(0, 2, 1) + to_o[:, None, :3, 3]
+        b = B[:, sel] @ to_s[:, :3, :3].transpose(0, 2, 1) + to_s[:, None, :3, 3]
         err = max(err, float(np.linalg.norm(a - b, axis=2).max()))
     return err / diagonal
 

@@ -155,6 +155,7 @@ def mesh_metrics(V: np.ndarray, T: np.ndarray, junction: np.ndarray, inputs: lis
         "boundary_loops_surviving": int(topo["surviving"]), "new_border_edges": int(new_border),
         "components": int(len(np.unique(comp))), "main_component_models": joined(comp, main),
         "bodies": int(len(np.unique(body))), "main_body_models": joined(body, main_body),
+        "floating_faces": int((body != main_body).sum()) if len(body) else 0,
     }
     if junction.any():
         out.update(_junction_quality(V, T, junction, h, params))

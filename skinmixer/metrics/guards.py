@@ -1,0 +1,118 @@
+"""The report's ``warnings`` (contract 3): everything a user should look at before shipping.
+
+Each warning is ``{"code", "message", ...figures}``; the thresholds are ratios (of heights,
+areas, vertex counts, the bounding-box diagonal), never lengths. The clean mixes of the
+tests give none; each code has a test with a recipe made to trigger it.
+"""
+
+from __future__ import annotations
+
+import igl
+import numpy as np
+
+from ..fusion.presence import raw_presence
+from ..geometry.edges import weld_by_position
+from ..model import Model
+from ..normalize import height
+from .mesh import face_provenance, junction_faces
+
+SCALE_RATIO = 3.0          # grafted models whose heights differ more than 3x
+BURIED_FRACTION = 0.75     # more of the junction's area than this inside another input
+BURIED_WINDING = 0.75      # "inside": generalized winding number above this
+LOST_FRACTION = 0.5        # a part keeping under half the vertices it should
+FAR_FIELD = 1e-5           # of the diagonal
+
+
+def _warn(code: str, message: str, **figures) -> dict:
+    return {"code": code, "message": message, **figures}
+
+
+def scale_warnings(plan) -> list[dict]:
+    """``scale_mismatch``: a graft between models whose rest heights differ by more than 3x,
+    with the donor scale that would match them."""
+    out = []
+    for a in plan.recipe.actions:
+        if a.source is None:
+            continue
+        t, s = a.target.model, a.source.model
+        ht, hs = height(plan.models[t]), height(plan.models[s])
+        if ht <= 0 or hs <= 0 or max(ht / hs, hs / ht) <= SCALE_RATIO:
+            continue
+        spec = plan.recipe.models[s].scale
+        now = 1.0 if spec == "auto" else float(spec)
+        match = now * ht / hs
+        out.append(_warn("scale_mismatch", f"{s} is {hs / ht:.3g} x the height of {t} it is grafted on "
+                         f"(actions[{a.index}]); \"scale\": {match:.3g} on {s} would match them",
+                         model=s, target=t, height_ratio=hs / ht, suggested_scale=match))
+    return out
+
+
+def mesh_warnings(plan, surf, model: Model, mesh: dict) -> list[dict]:
+    """``floating_body``, ``fallback_cap``, ``grid_coarsened``, ``buried_junction`` and
+    ``part_mostly_lost`` from the measured ``mesh`` section and the output model."""
+    out = []
+    if mesh.get("bodies", 1) > 1:
+        out.append(_warn("floating_body", f"{mesh['bodies'] - 1} piece(s) of {mesh['floating_faces']} faces do not "
+                         "touch the character's body (a part placed away from its graft, or left after a remove)",
+                         bodies=mesh["bodies"], floating_faces=mesh["floating_faces"]))
+    if mesh.get("fallback_caps", 0):
+        out.append(_warn("fallback_cap", f"{mesh['fallback_caps']} junction loop(s) found no partner and were "
+                         "capped with a flat fan", caps=mesh["fallback_caps"]))
+    f = surf.facts
+    if f.get("voxel_nominal") and f["voxel"] > 1.001 * f["voxel_nominal"]:
+        out.append(_warn("grid_coarsened", f"the fusion grid was coarsened to its cell budget: voxel "
+                         f"{f['voxel']:.4g} instead of {f['voxel_nominal']:.4g} (a large fusion region: check the "
+                         "models' scales, or raise fusion.max_grid_cells)", voxel=f["voxel"],
+                         nominal=f["voxel_nominal"]))
+    out += _buried(plan, surf, model)
+    out += _lost(plan, surf, model)
+    return out
+
+
+def _buried(plan, surf, model: Model) -> list[dict]:
+    """``buried_junction``: most of the junction's area inside another input's kept surface."""
+    V, T = model.mesh.positions, model.mesh.triangles
+    J = junction_faces(model)
+    if not J.any():
+        return []
+    names = list(surf.models)
+    fm, _ = face_provenance(V, T, [plan.models[n].mesh for n in names])
+    c = np.ascontiguousarray(V[T[J]].mean(axis=1))
+    area = 0.5 * np.linalg.norm(np.cross(V[T[J, 1]] - V[T[J, 0]], V[T[J, 2]] - V[T[J, 0]]), axis=1)
+    out = []
+    for mi, n in enumerate(names):
+        F = T[fm == mi]
+        if not len(F):
+            continue
+        w = igl.fast_winding_number(np.ascontiguousarray(V, dtype=np.float64), np.ascontiguousarray(F), c)
+        inside = float(area[w > BURIED_WINDING].sum() / max(area.sum(), 1e-30))
+        if inside > BURIED_FRACTION:
+            out.append(_warn("buried_junction", f"{inside:.0%} of the junction lies inside {n}: the seam is hidden "
+                             "(a fused joint deep inside the body? move the donor with a pose, or graft elsewhere)",
+                             model=n, inside_fraction=inside))
+    return out
+
+
+def _lost(plan, surf, model: Model) -> list[dict]:
+    """``part_mostly_lost``: a model keeps under half of the vertices its kept joints weigh."""
+    V, T = model.mesh.positions, model.mesh.triangles
+    names = list(surf.models)
+    fm, fs = face_provenance(V, T, [plan.models[n].mesh for n in names])
+    out = []
+    for mi, n in enumerate(names):
+        m = plan.models[n]
+        canon = weld_by_position(m.mesh.positions)
+        expected = len(np.unique(canon[raw_presence(m, plan.geometry[n]) >= 0.5]))
+        kept = len(np.unique(canon[m.mesh.triangles[fs[fm == mi]]]))
+        if expected and kept < LOST_FRACTION * expected:
+            out.append(_warn("part_mostly_lost", f"{n} keeps {kept} of the {expected} vertices its kept joints "
+                             "weigh: most of the part was blended away (check the graft joints)",
+                             model=n, kept=kept, expected=expected))
+    return out
+
+
+def animation_warnings(animations: list[dict]) -> list[dict]:
+    """``far_field``: clips whose own part does not move exactly as in its source."""
+    return [_warn("far_field", f"{a['name']}: the clip's own part deviates from its source by "
+                  f"{a['far_field_error']:.2g} of the diagonal", clip=a["name"], far_field_error=a["far_field_error"])
+            for a in animations if a["far_field_error"] > FAR_FIELD]

@@ -1,0 +1,128 @@
+"""The report's warnings (skinmixer.metrics.guards): none on the clean mixes, each code on a
+recipe (or a deliberately broken output) made to trigger it, and --strict exits 3."""
+
+import copy
+import json
+
+import numpy as np
+import pytest
+
+from conftest import ASSETS, REAL_MIXES, ROOT, asset, mixed, mixed_sample
+from real_mixes import HARD_MIXES
+from skinmixer.cli import main
+from skinmixer.metrics.guards import animation_warnings, mesh_warnings
+from skinmixer.metrics.mesh import junction_faces
+from skinmixer.pipeline import mix
+from skinmixer.report import animation_section, mesh_section
+
+SAMPLES = ROOT / "sample_assets"
+
+
+def _codes(report):
+    return sorted({w["code"] for w in report["warnings"]})
+
+
+@pytest.mark.parametrize("name", ["centaur", "winged_humanoid"])
+def test_clean_sample_mixes_have_no_warnings(name):
+    assert mixed_sample(name).report["warnings"] == []
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(REAL_MIXES))
+def test_clean_real_mixes_have_no_warnings(name):
+    assert mixed(name).report["warnings"] == []
+
+
+def _big_dog_tail(tmp_path):
+    """The dog ten times too big for the humanoid it gives its tail to."""
+    recipe = {"models": {"human": {"path": str(SAMPLES / "humanoid.glb")},
+                         "dog": {"path": str(SAMPLES / "quadruped.glb"), "scale": 10}},
+              "actions": [{"op": "attach", "target": "human:pelvis", "source": "dog:tail_01"}],
+              "animations": "none", "name": "big_dog_tail"}
+    path = tmp_path / "big.mix.json"
+    path.write_text(json.dumps(recipe))
+    return path
+
+
+def test_a_scale_mismatch_is_said_with_the_scale_that_would_match(tmp_path, capsys):
+    path = _big_dog_tail(tmp_path)
+    r = mix(path)
+    w = next(w for w in r.report["warnings"] if w["code"] == "scale_mismatch")
+    assert w["model"] == "dog" and w["height_ratio"] > 3 and w["suggested_scale"] < 10
+    # On stderr too, and --strict turns it into exit 3 (the files are still written).
+    out = tmp_path / "o.glb"
+    assert main(["mix", str(path), "-o", str(out), "--strict"]) == 3 and out.exists()
+    assert "warning: scale_mismatch" in capsys.readouterr().err
+    assert main(["--quiet", "mix", str(path), "-o", str(out)]) == 0
+
+
+def test_build_strict_exits_3_on_warnings(tmp_path, capsys):
+    src = tmp_path / "mixes"
+    src.mkdir()
+    _big_dog_tail(src)
+    assert main(["--quiet", "build", str(src), "--out-dir", str(tmp_path / "out"), "--strict"]) == 3
+    summary = json.loads(capsys.readouterr().out)
+    assert "scale_mismatch" in summary["built"][0]["warnings"]
+
+
+@pytest.mark.slow
+def test_a_coarsened_grid_is_said(tmp_path):
+    recipe = json.loads((SAMPLES / "humanoid_tail.mix.json").read_text())
+    for spec in recipe["models"].values():
+        spec["path"] = str(SAMPLES / spec["path"])
+    recipe.update(animations="none", fusion={"max_grid_cells": 2000})
+    assert "grid_coarsened" in _codes(mix(recipe).report)
+
+
+@pytest.mark.slow
+def test_a_piece_left_floating_by_a_remove_is_said():
+    asset("robot_expressive")
+    r = mix({"models": {"bot": {"path": str(ASSETS / "robot_expressive.glb")}},
+             "actions": [{"op": "remove", "target": "bot:UpperLeg.L"}], "animations": "none"})
+    w = next(w for w in r.report["warnings"] if w["code"] == "floating_body")
+    assert w["bodies"] == 2 and 0 < w["floating_faces"] < 100
+
+
+@pytest.mark.slow
+def test_fan_caps_and_a_lost_part_are_said():
+    models, actions = HARD_MIXES["robot_centaur"]
+    asset("quadruped_robot")
+    r = mix({"models": {k: dict(v, path=str(ASSETS / v["path"])) for k, v in models.items()}, "actions": actions,
+             "animations": "none"})
+    assert {"fallback_cap", "part_mostly_lost"} <= set(_codes(r.report))
+
+
+@pytest.mark.slow
+def test_a_buried_junction_is_said():
+    """The tail's junction pulled deep inside the humanoid's chest: hidden from outside."""
+    r = copy.deepcopy(mixed_sample("humanoid_tail"))
+    T = r.model.mesh.triangles
+    centre = r.model.skeleton.bind_matrices[r.model.skeleton.index("spine_02"), :3, 3]    # inside the chest
+    jv = np.unique(T[junction_faces(r.model)])
+    r.model.mesh.positions[jv] = centre + 0.05 * (r.model.mesh.positions[jv] - centre)
+    mesh = mesh_section(r.plan, r.surface, r.model)
+    codes = {w["code"]: w for w in mesh_warnings(r.plan, r.surface, r.model, mesh)}
+    assert codes["buried_junction"]["model"] == "human" and codes["buried_junction"]["inside_fraction"] > 0.75
+
+
+def test_a_part_mostly_lost_is_said():
+    r = copy.deepcopy(mixed_sample("centaur"))
+    human = np.nonzero(r.surface.face_model == 1)[0]
+    drop = np.zeros(r.model.mesh.n_faces, dtype=bool)
+    drop[human[: int(0.8 * len(human))]] = True
+    r.model.mesh.triangles = r.model.mesh.triangles[~drop]
+    r.model.mesh.face_material = r.model.mesh.face_material[~drop]
+    mesh = mesh_section(r.plan, r.surface, r.model)
+    lost = [w for w in mesh_warnings(r.plan, r.surface, r.model, mesh) if w["code"] == "part_mostly_lost"]
+    assert [w["model"] for w in lost] == ["human"]
+
+
+def test_a_far_field_error_is_said():
+    r = copy.deepcopy(mixed_sample("centaur"))
+    clip = r.model.clip("human.wave")
+    k = r.model.skeleton.index("lowerarm.l")
+    for t in clip.tracks:
+        if t.joint == k and t.path == "rotation":
+            t.values = np.tile([0.0, 0.0, np.sin(0.5), np.cos(0.5)], (len(t.times), 1))
+    warns = animation_warnings(animation_section(r.plan, r.surface, r.model))
+    assert [w["clip"] for w in warns] == ["human.wave"]
