@@ -49,6 +49,19 @@ def mixed(name: str):
 
 
 @functools.lru_cache(maxsize=None)
+def mixed_still(name: str):
+    """``skinmixer.mix`` of one of tests/real_mixes.py ALL_MIXES with no clips (the surface,
+    weights and report), computed once per session; skips without the real assets."""
+    from real_mixes import ALL_MIXES
+    from skinmixer.pipeline import mix
+    models, actions = ALL_MIXES[name]
+    for spec in models.values():
+        asset(spec["path"][:-4])
+    models = {k: dict(v, path=str(ASSETS / v["path"])) for k, v in models.items()}
+    return mix({"models": models, "actions": actions, "animations": "none", "name": name})
+
+
+@functools.lru_cache(maxsize=None)
 def mixed_sample(name: str):
     """``skinmixer.mix`` of ``sample_assets/<name>.mix.json``, computed once per session."""
     from skinmixer.pipeline import mix

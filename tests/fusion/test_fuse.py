@@ -5,8 +5,8 @@ and checked against what the stage says it did."""
 import numpy as np
 import pytest
 
-from conftest import ASSETS, REAL_MIXES, ROOT, asset, mixed, mixed_sample, sample_marks
-from real_mixes import HARD_MIXES, SURFACE_MIXES
+from conftest import ASSETS, REAL_MIXES, ROOT, asset, mixed, mixed_sample, mixed_still, sample_marks
+from real_mixes import SURFACE_MIXES
 from skinmixer.fusion import fuse
 from skinmixer.geometry.edges import weld_by_position
 from skinmixer.metrics import mesh_metrics
@@ -159,7 +159,8 @@ def test_fusion_params_reach_the_stage():
 def test_a_mesh_coarser_than_its_part_still_gives_a_closed_surface():
     """rigged_simple's 2.2-unit edges circle a radius-1 cylinder: the paper's voxel (0.8 x
     the mean edge) could not resolve it, and no face has presence 1 away from the blend."""
-    plan, s = fused(*HARD_MIXES["coarse_cylinder"])
+    r = mixed_still("coarse_cylinder")
+    plan, s = r.plan, r.surface
     m = measured(plan, s)
     assert m["junction_faces"] > 0 and m["open_seam_edges"] == 0 and m["boundary_loops_out"] == 0
     assert s.facts["voxel"] < 0.8 * 2.2 / 2
@@ -169,7 +170,8 @@ def test_a_mesh_coarser_than_its_part_still_gives_a_closed_surface():
 @pytest.mark.parametrize("name", ["robot_centaur", "robot_arm_on_cesium"])
 def test_hard_mixes_still_close(name):
     """Fan caps may be needed (and reported), but the seam is closed, manifold and adds no hole."""
-    plan, s = fused(*HARD_MIXES[name])
+    r = mixed_still(name)
+    plan, s = r.plan, r.surface
     m = measured(plan, s)
     assert m["open_seam_edges"] == 0 and m["non_manifold_edges_added"] == 0 and m["new_border_edges"] == 0
     assert m["boundary_loops_out"] == m["boundary_loops_surviving"]

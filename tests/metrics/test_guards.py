@@ -7,8 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from conftest import ASSETS, REAL_MIXES, ROOT, asset, mixed, mixed_sample
-from real_mixes import HARD_MIXES
+from conftest import ASSETS, REAL_MIXES, ROOT, asset, mixed, mixed_sample, mixed_still
 from skinmixer.cli import main
 from skinmixer.metrics.guards import animation_warnings, mesh_warnings
 from skinmixer.metrics.mesh import junction_faces
@@ -33,45 +32,51 @@ def test_clean_real_mixes_have_no_warnings(name):
     assert mixed(name).report["warnings"] == []
 
 
-def _big_dog_tail(tmp_path):
-    """The dog ten times too big for the humanoid it gives its tail to."""
-    recipe = {"models": {"human": {"path": str(SAMPLES / "humanoid.glb")},
-                         "dog": {"path": str(SAMPLES / "quadruped.glb"), "scale": 10}},
-              "actions": [{"op": "attach", "target": "human:pelvis", "source": "dog:tail_01"}],
-              "animations": "none", "name": "big_dog_tail"}
-    path = tmp_path / "big.mix.json"
-    path.write_text(json.dumps(recipe))
+def _write(recipe, folder, name):
+    path = folder / f"{name}.mix.json"
+    path.write_text(json.dumps(dict(recipe, name=name)))
     return path
 
 
+def _big_dog_tail():
+    """The dog ten times too big for the humanoid it gives its tail to."""
+    return {"models": {"human": {"path": str(SAMPLES / "humanoid.glb")},
+                       "dog": {"path": str(SAMPLES / "quadruped.glb"), "scale": 10}},
+            "actions": [{"op": "attach", "target": "human:pelvis", "source": "dog:tail_01"}], "animations": "none"}
+
+
+def _coarse_tail():
+    """The sample tail on a field grid of 2000 cells: the voxel must grow."""
+    recipe = json.loads((SAMPLES / "humanoid_tail.mix.json").read_text())
+    for spec in recipe["models"].values():
+        spec["path"] = str(SAMPLES / spec["path"])
+    return dict(recipe, animations="none", fusion={"max_grid_cells": 2000})
+
+
 def test_a_scale_mismatch_is_said_with_the_scale_that_would_match(tmp_path, capsys):
-    path = _big_dog_tail(tmp_path)
-    r = mix(path)
+    # The preview runs the skeleton stages and the report's checks, not the (slow) fusion.
+    r = mix(_big_dog_tail(), preview=True)
     w = next(w for w in r.report["warnings"] if w["code"] == "scale_mismatch")
     assert w["model"] == "dog" and w["height_ratio"] > 3 and w["suggested_scale"] < 10
     # On stderr too, and --strict turns it into exit 3 (the files are still written).
-    out = tmp_path / "o.glb"
-    assert main(["mix", str(path), "-o", str(out), "--strict"]) == 3 and out.exists()
+    path, out = _write(_big_dog_tail(), tmp_path, "big"), tmp_path / "o.glb"
+    assert main(["mix", str(path), "--preview", "-o", str(out), "--strict"]) == 3 and out.exists()
     assert "warning: scale_mismatch" in capsys.readouterr().err
-    assert main(["--quiet", "mix", str(path), "-o", str(out)]) == 0
+    assert main(["--quiet", "mix", str(path), "--preview", "-o", str(out)]) == 0
 
 
 def test_build_strict_exits_3_on_warnings(tmp_path, capsys):
     src = tmp_path / "mixes"
     src.mkdir()
-    _big_dog_tail(src)
+    _write(_coarse_tail(), src, "coarse")
     assert main(["--quiet", "build", str(src), "--out-dir", str(tmp_path / "out"), "--strict"]) == 3
     summary = json.loads(capsys.readouterr().out)
-    assert "scale_mismatch" in summary["built"][0]["warnings"]
+    assert "grid_coarsened" in summary["built"][0]["warnings"]
 
 
-@pytest.mark.slow
-def test_a_coarsened_grid_is_said(tmp_path):
-    recipe = json.loads((SAMPLES / "humanoid_tail.mix.json").read_text())
-    for spec in recipe["models"].values():
-        spec["path"] = str(SAMPLES / spec["path"])
-    recipe.update(animations="none", fusion={"max_grid_cells": 2000})
-    assert "grid_coarsened" in _codes(mix(recipe).report)
+def test_a_coarsened_grid_is_said():
+    w = next(w for w in mix(_coarse_tail()).report["warnings"] if w["code"] == "grid_coarsened")
+    assert w["voxel"] > w["nominal"]
 
 
 @pytest.mark.slow
@@ -85,11 +90,7 @@ def test_a_piece_left_floating_by_a_remove_is_said():
 
 @pytest.mark.slow
 def test_fan_caps_and_a_lost_part_are_said():
-    models, actions = HARD_MIXES["robot_centaur"]
-    asset("quadruped_robot")
-    r = mix({"models": {k: dict(v, path=str(ASSETS / v["path"])) for k, v in models.items()}, "actions": actions,
-             "animations": "none"})
-    assert {"fallback_cap", "part_mostly_lost"} <= set(_codes(r.report))
+    assert {"fallback_cap", "part_mostly_lost"} <= set(_codes(mixed_still("robot_centaur").report))
 
 
 @pytest.mark.slow
