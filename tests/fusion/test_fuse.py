@@ -5,7 +5,7 @@ and checked against what the stage says it did."""
 import numpy as np
 import pytest
 
-from conftest import ASSETS, REAL_MIXES, ROOT, asset, mixed, mixed_sample, mixed_still, sample_marks
+from conftest import ASSETS, REAL_MIXES, asset, mixed, mixed_sample, mixed_still, sample_marks
 from real_mixes import SURFACE_MIXES
 from skinmixer.fusion import fuse
 from skinmixer.geometry.edges import weld_by_position

@@ -1,7 +1,6 @@
 """Rigid, segmented characters: a remove where no face is fuzzy and nothing is fused drops the
 pieces whole and closes nothing it did not open (issue 14: it used to crash)."""
 
-import numpy as np
 import pytest
 
 from conftest import ASSETS, asset
