@@ -108,8 +108,12 @@ def _positioning_order(rec: Recipe) -> list[str]:
 
 
 def position_donors(rec: Recipe, models: dict[str, Model], order: list[str]) -> dict[str, Model]:
-    """Translate each donor so its fused joints land on their (already moved) targets."""
+    """Translate each donor so its fused joints land on their (already moved) targets, plus
+    the donor's recipe ``offset``."""
     out = dict(models)
+    if any(rec.models[order[0]].offset):
+        raise rec.error(f"models.{order[0]}.offset", "the receiving model stays where it is; offset moves a grafted "
+                        "model")
     for m in order[1:]:
         sk = out[m].skeleton
         kids = sk.children()
@@ -124,7 +128,7 @@ def position_donors(rec: Recipe, models: dict[str, Model], order: list[str]) -> 
             seen[F] = a.target
             tsk = out[a.target.model].skeleton
             goal = tsk.bind_matrices[tsk.index(a.target.joint), :3, 3]
-            d = goal - sk.bind_matrices[F, :3, 3]
+            d = goal - sk.bind_matrices[F, :3, 3] + np.asarray(rec.models[m].offset)
             part = [F] + _subtree(kids, sk.index(a.source.joint))
             for j in part:       # deeper fusion nodes come later and win inside their own part
                 fixed[j] = d

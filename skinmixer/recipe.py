@@ -42,12 +42,15 @@ class JointRef:
 @dataclass
 class ModelSpec:
     """One input: its file, a scale (a number, or ``"auto"`` for the first model's height),
-    and an optional pose: per-joint rest rotations as XYZ Euler degrees (x applied first)."""
+    an optional pose (per-joint rest rotations as XYZ Euler degrees, x applied first) and an
+    optional offset: a translation of a grafted model from where its fused joint lands, in the
+    receiver's units (to pull a part out of a body, or onto it)."""
 
     name: str
     path: Path
     scale: float | str = 1.0
     pose: dict[str, tuple[float, float, float]] = field(default_factory=dict)
+    offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
 @dataclass
@@ -147,8 +150,8 @@ def _model_spec(origin: str, name: str, spec, base: Path) -> ModelSpec:
     if not isinstance(spec, dict):
         raise RecipeError(origin, where, "must be an object with a path")
     for key in spec:
-        if key not in ("path", "scale", "pose"):
-            raise RecipeError(origin, f"{where}.{key}", "unknown field (expected path, scale, pose)")
+        if key not in ("path", "scale", "pose", "offset"):
+            raise RecipeError(origin, f"{where}.{key}", "unknown field (expected path, scale, pose, offset)")
     path = spec.get("path")
     if not isinstance(path, str) or not path:
         raise RecipeError(origin, f"{where}.path", "is required (a glb / gltf file)")
@@ -161,9 +164,12 @@ def _model_spec(origin: str, name: str, spec, base: Path) -> ModelSpec:
     for joint, rot in pose.items():
         if not (isinstance(rot, list) and len(rot) == 3 and all(_number(v) for v in rot)):
             raise RecipeError(origin, f"{where}.pose.{joint}", "must be [x, y, z] Euler angles in degrees")
+    offset = spec.get("offset", [0.0, 0.0, 0.0])
+    if not (isinstance(offset, list) and len(offset) == 3 and all(_number(v) for v in offset)):
+        raise RecipeError(origin, f"{where}.offset", "must be [x, y, z], a translation in the receiver's units")
     p = Path(path)
     return ModelSpec(name, p if p.is_absolute() else base / p, scale,
-                     {j: tuple(float(v) for v in r) for j, r in pose.items()})
+                     {j: tuple(float(v) for v in r) for j, r in pose.items()}, tuple(float(v) for v in offset))
 
 
 def _action(origin: str, i: int, a, models: dict[str, ModelSpec]) -> Action:

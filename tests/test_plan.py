@@ -10,7 +10,7 @@ from skinmixer.cli import main
 from skinmixer.options import BoneMapOptions
 from skinmixer.pipeline import load_models
 from skinmixer.plan import make_plan
-from skinmixer.recipe import parse_recipe
+from skinmixer.recipe import RecipeError, parse_recipe
 
 SAMPLES = ROOT / "sample_assets"
 
@@ -130,3 +130,24 @@ def test_plan_json_and_cli(capsys):
     assert main(["plan", str(SAMPLES / "mermaid.mix.json")]) == 0
     out = capsys.readouterr().out
     assert "head  <- fish:head + human:spine_01  (fused)" in out and "human_head  <- human:head" in out
+
+
+def test_a_donor_offset_moves_the_grafted_part_only():
+    """A recipe ``offset`` on a grafted model moves its part from where the fused joint lands
+    (issue 14: pull a part out of a body, or onto it); the receiver stays."""
+    def plan(human=None, dog=None):
+        models = {"human": {"path": "humanoid.glb", **(human or {})}, "dog": {"path": "quadruped.glb", **(dog or {})}}
+        rec = parse_recipe({"models": models, "actions": [{"op": "attach", "target": "human:pelvis",
+                                                           "source": "dog:tail_01"}]}, SAMPLES, "test")
+        return make_plan(rec, load_models(rec))
+    plain, moved = plan(), plan(dog={"offset": [0, 0.03, -0.05]})
+    assert np.array_equal(moved.models["human"].mesh.positions, plain.models["human"].mesh.positions)
+    part = plain.geometry["dog"][plain.models["dog"].skin.joints].all(axis=1)
+    d = moved.models["dog"].mesh.positions[part] - plain.models["dog"].mesh.positions[part]
+    assert part.any() and np.allclose(d, [0, 0.03, -0.05], atol=1e-9)
+    with pytest.raises(RecipeError) as e:
+        plan(human={"offset": [1, 0, 0]})
+    assert e.value.field == "models.human.offset"
+    with pytest.raises(RecipeError) as e:
+        plan(dog={"offset": [1, 0]})
+    assert e.value.field == "models.dog.offset"
