@@ -27,22 +27,22 @@ def skeleton_section(plan) -> dict:
                              for j in range(len(tg))} for m, (tg, cf) in plan.bone_maps.items()}}
 
 
-def mesh_section(plan, surf, model: Model) -> dict:
+def mesh_section(plan, surf, model: Model, provenance=None) -> dict:
     """The stage's facts and the mesh metrics of the output (contract 3's ``mesh``)."""
     if surf.facts.get("preview"):
         return {"preview": True, "vertices": model.mesh.n_vertices, "faces": model.mesh.n_faces,
                 "preserved_faces": model.mesh.n_faces, "junction_faces": 0, "open_seam_edges": None}
     facts = {k: surf.facts[k] for k in FUSION_FACTS if k in surf.facts}
     inputs = {n: plan.models[n].mesh for n in surf.models}
-    return {**facts, **model_mesh_metrics(model, inputs, surf.facts["voxel"], plan.recipe.fusion)}
+    return {**facts, **model_mesh_metrics(model, inputs, surf.facts["voxel"], plan.recipe.fusion, provenance)}
 
 
-def animation_section(plan, surf, model: Model) -> list[dict]:
+def animation_section(plan, surf, model: Model, provenance=None) -> list[dict]:
     """Frames, far-field error and jitter ratio of every output clip (contract 3)."""
     out = []
     diag = float(np.linalg.norm(np.ptp(model.mesh.positions, axis=0))) or 1.0
     names = list(surf.models)
-    fm, fs = face_provenance(model.mesh.positions, model.mesh.triangles, [plan.models[n].mesh for n in names])
+    fm, fs = provenance if provenance is not None else _provenance(plan, surf, model)
     cache: dict = {}
     for clip in model.clips:
         src_name, clip_name = clip.name.split(".", 1)
@@ -65,17 +65,23 @@ def animation_section(plan, surf, model: Model) -> list[dict]:
     return out
 
 
+def _provenance(plan, surf, model: Model):
+    """Input model and source face of every output face (the verbatim ones), found once."""
+    return face_provenance(model.mesh.positions, model.mesh.triangles, [plan.models[n].mesh for n in surf.models])
+
+
 def build_report(plan, surf, transferred, model: Model, timings: dict) -> dict:
     """The whole report of a mix; ``timings`` are the pipeline's per-stage seconds."""
     rec = plan.recipe
     preview = bool(surf.facts.get("preview"))
     inputs = {n: plan.models[n] for n in surf.models}
     maps = {n: plan.bone_maps[n][0] for n in surf.models}
-    mesh = mesh_section(plan, surf, model)
-    animations = [] if preview else animation_section(plan, surf, model)
+    prov = _provenance(plan, surf, model)
+    mesh = mesh_section(plan, surf, model, prov)
+    animations = [] if preview else animation_section(plan, surf, model, prov)
     warnings = scale_warnings(plan)
     if not preview:
-        warnings += mesh_warnings(plan, surf, model, mesh) + animation_warnings(animations)
+        warnings += mesh_warnings(plan, surf, model, mesh, prov) + animation_warnings(animations)
     return {
         "skinmixer_version": __version__,
         "name": rec.name,
@@ -85,7 +91,7 @@ def build_report(plan, surf, transferred, model: Model, timings: dict) -> dict:
         "skeleton": skeleton_section(plan),
         "mesh": mesh,
         "surface_timings_s": surf.facts["timings_s"],
-        "weights": {**weight_metrics(model, inputs, maps),
+        "weights": {**weight_metrics(model, inputs, maps, prov),
                     "fallback_vertices": transferred.stats["fallback_vertices"]},
         "animations": animations,
         "warnings": warnings,

@@ -50,15 +50,18 @@ class Transferred:
     morph_index: dict = None
 
 
+def remap_skin(skin: Skin, target: np.ndarray, n_joints: int) -> np.ndarray:
+    """(V, n_joints) dense weights of ``skin`` through a bone map ``target`` (J_i,) (output
+    joint of each input joint): weights of joints that map to the same output joint are summed."""
+    V = skin.joints.shape[0]
+    W = np.zeros((V, n_joints))
+    np.add.at(W, (np.repeat(np.arange(V), skin.joints.shape[1]), target[skin.joints].ravel()), skin.weights.ravel())
+    return W
+
+
 def remapped_weights(plan: Plan, model: str) -> np.ndarray:
     """(V_i, J_R) dense weights of a source model through its bone map B_i."""
-    m = plan.models[model]
-    target, _ = plan.bone_maps[model]
-    out_j = target[m.skin.joints]                     # (V, K) output joint of each influence
-    V = m.mesh.n_vertices
-    W = np.zeros((V, plan.skeleton.n_joints))
-    np.add.at(W, (np.repeat(np.arange(V), m.skin.joints.shape[1]), out_j.ravel()), m.skin.weights.ravel())
-    return W
+    return remap_skin(plan.models[model].skin, plan.bone_maps[model][0], plan.skeleton.n_joints)
 
 
 def cap_weights(W: np.ndarray, k: int = MAX_INFLUENCES) -> Skin:

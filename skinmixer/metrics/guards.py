@@ -12,6 +12,7 @@ import numpy as np
 
 from ..fusion.presence import raw_presence
 from ..geometry.edges import weld_by_position
+from ..geometry.normals import face_areas_normals
 from ..model import Model
 from ..normalize import height
 from .mesh import face_provenance, junction_faces
@@ -47,9 +48,10 @@ def scale_warnings(plan) -> list[dict]:
     return out
 
 
-def mesh_warnings(plan, surf, model: Model, mesh: dict) -> list[dict]:
+def mesh_warnings(plan, surf, model: Model, mesh: dict, provenance=None) -> list[dict]:
     """``floating_body``, ``fallback_cap``, ``grid_coarsened``, ``buried_junction`` and
-    ``part_mostly_lost`` from the measured ``mesh`` section and the output model."""
+    ``part_mostly_lost`` from the measured ``mesh`` section and the output model
+    (``provenance``: :func:`.mesh.face_provenance` of it, computed when not given)."""
     out = []
     if mesh.get("bodies", 1) > 1:
         out.append(_warn("floating_body", f"{mesh['bodies'] - 1} piece(s) of {mesh['floating_faces']} faces do not "
@@ -64,23 +66,22 @@ def mesh_warnings(plan, surf, model: Model, mesh: dict) -> list[dict]:
                          f"{f['voxel']:.4g} instead of {f['voxel_nominal']:.4g} (a large fusion region: check the "
                          "models' scales, or raise fusion.max_grid_cells)", voxel=f["voxel"],
                          nominal=f["voxel_nominal"]))
-    out += _buried(plan, surf, model)
-    out += _lost(plan, surf, model)
-    return out
+    if provenance is None:
+        provenance = face_provenance(model.mesh.positions, model.mesh.triangles,
+                                     [plan.models[n].mesh for n in surf.models])
+    return out + _buried(plan, surf, model, provenance[0]) + _lost(plan, surf, model, *provenance)
 
 
-def _buried(plan, surf, model: Model) -> list[dict]:
+def _buried(plan, surf, model: Model, fm: np.ndarray) -> list[dict]:
     """``buried_junction``: most of the junction's area inside another input's kept surface."""
     V, T = model.mesh.positions, model.mesh.triangles
     J = junction_faces(model)
     if not J.any():
         return []
-    names = list(surf.models)
-    fm, _ = face_provenance(V, T, [plan.models[n].mesh for n in names])
     c = np.ascontiguousarray(V[T[J]].mean(axis=1))
-    area = 0.5 * np.linalg.norm(np.cross(V[T[J, 1]] - V[T[J, 0]], V[T[J, 2]] - V[T[J, 0]]), axis=1)
+    area = 0.5 * np.linalg.norm(face_areas_normals(V, T[J]), axis=1)
     out = []
-    for mi, n in enumerate(names):
+    for mi, n in enumerate(surf.models):
         F = T[fm == mi]
         if not len(F):
             continue
@@ -93,13 +94,10 @@ def _buried(plan, surf, model: Model) -> list[dict]:
     return out
 
 
-def _lost(plan, surf, model: Model) -> list[dict]:
+def _lost(plan, surf, model: Model, fm: np.ndarray, fs: np.ndarray) -> list[dict]:
     """``part_mostly_lost``: a model keeps under half of the vertices its kept joints weigh."""
-    V, T = model.mesh.positions, model.mesh.triangles
-    names = list(surf.models)
-    fm, fs = face_provenance(V, T, [plan.models[n].mesh for n in names])
     out = []
-    for mi, n in enumerate(names):
+    for mi, n in enumerate(surf.models):
         m = plan.models[n]
         canon = weld_by_position(m.mesh.positions)
         expected = len(np.unique(canon[raw_presence(m, plan.geometry[n]) >= 0.5]))

@@ -50,25 +50,28 @@ def face_provenance(V: np.ndarray, F: np.ndarray, inputs: list[Mesh]) -> tuple[n
     return model, source
 
 
-def _pos_keys(P: np.ndarray, edges: np.ndarray) -> set:
-    """Undirected edges as position pairs (in float32, as written), comparable across meshes."""
+def _edge_keys(P: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """(E,) one opaque key per undirected edge (E, 2): its end positions in float32, the
+    lexicographically smaller first, so that edges compare across meshes."""
     P = P.astype(np.float32)
     a, b = P[edges[:, 0]], P[edges[:, 1]]
-    out = set()
-    for x, y in zip(map(tuple, a.tolist()), map(tuple, b.tolist())):
-        out.add((x, y) if x <= y else (y, x))
-    return out
+    differ = a != b
+    first = np.argmax(differ, axis=1)
+    rows = np.arange(len(edges))
+    a_first = (a[rows, first] < b[rows, first])[:, None]
+    pair = np.concatenate([np.where(a_first, a, b), np.where(a_first, b, a)], axis=1)
+    return np.ascontiguousarray(pair).view(np.dtype((np.void, 24))).ravel()
 
 
 def _input_topology(inputs: list[Mesh], face_model: np.ndarray, face_source: np.ndarray) -> dict:
     """Non-manifold edges, border loops (and how many survive whole) and border edges of
     the inputs, after welding each by position."""
-    nm, loops_in, surviving, border = 0, 0, 0, set()
+    nm, loops_in, surviving, border = 0, 0, 0, []
     for mi, m in enumerate(inputs):
         tris = weld_by_position(m.positions)[m.triangles]
         e_in, c = edge_counts(tris)
         nm += int((c > 2).sum())
-        border |= _pos_keys(m.positions, e_in[c == 1])
+        border.append(_edge_keys(m.positions, e_in[c == 1]))
         loops = border_loops(tris)
         loops_in += len(loops)
         # An input border loop survives when every one of its edges is on a preserved face.
@@ -81,7 +84,8 @@ def _input_topology(inputs: list[Mesh], face_model: np.ndarray, face_source: np.
             ring = [tuple(e) for e in np.sort(np.stack([loop, np.roll(loop, -1)], axis=1), axis=1).tolist()]
             real = [e for e in ring if e in in_edges]
             surviving += all(e in kept_edges for e in real) if real else bool(set(loop.tolist()) & set(kept.ravel().tolist()))
-    return {"non_manifold": nm, "loops": loops_in, "surviving": surviving, "border": border}
+    return {"non_manifold": nm, "loops": loops_in, "surviving": surviving,
+            "border": np.concatenate(border) if border else np.zeros(0, dtype=np.dtype((np.void, 24)))}
 
 
 def _junction_quality(V: np.ndarray, T: np.ndarray, junction: np.ndarray, h: float, params: FusionParams) -> dict:
@@ -122,19 +126,19 @@ def _consecutive_pairs(T: np.ndarray, idx: np.ndarray) -> int:
 
 
 def mesh_metrics(V: np.ndarray, T: np.ndarray, junction: np.ndarray, inputs: list[Mesh], names: list[str],
-                 h: float, params: FusionParams = FusionParams()) -> dict:
+                 h: float, params: FusionParams = FusionParams(), provenance=None) -> dict:
     """The ``mesh`` section of contract 3 for the mesh (V (n, 3), T (m, 3)) whose ``junction``
     (m,) bool faces the fusion made, mixed from ``inputs`` (one Mesh per model ``names``) at
-    voxel ``h``."""
+    voxel ``h``; ``provenance`` is :func:`face_provenance` of it when already known."""
     canon = weld_by_position(V)
     Tw = canon[T]
     edges, counts = edge_counts(Tw)
-    face_model, face_source = face_provenance(V, T, inputs)
-    face_model[junction] = -1
+    face_model, face_source = provenance if provenance is not None else face_provenance(V, T, inputs)
+    face_model = np.where(junction, -1, face_model)
     border = {tuple(e) for e in edges[counts == 1].tolist()}
     je = {tuple(e) for e in face_edges(Tw[junction], sort=True).tolist()}
     topo = _input_topology(inputs, face_model, face_source)
-    new_border = len(_pos_keys(V, edges[counts == 1]) - topo["border"])
+    new_border = int((~np.isin(np.unique(_edge_keys(V, edges[counts == 1])), topo["border"])).sum())
     comp = face_components(Tw, len(V))
     # The main body: the largest component holding junction faces; which inputs it joins.
     jcomp = comp[junction]
@@ -162,7 +166,8 @@ def mesh_metrics(V: np.ndarray, T: np.ndarray, junction: np.ndarray, inputs: lis
     return out
 
 
-def model_mesh_metrics(model: Model, inputs: dict[str, Mesh], h: float, params: FusionParams = FusionParams()) -> dict:
+def model_mesh_metrics(model: Model, inputs: dict[str, Mesh], h: float, params: FusionParams = FusionParams(),
+                       provenance=None) -> dict:
     """:func:`mesh_metrics` of an output model (as written, or read back from its glb)."""
     return mesh_metrics(model.mesh.positions, model.mesh.triangles, junction_faces(model), list(inputs.values()),
-                        list(inputs), h, params)
+                        list(inputs), h, params, provenance)
