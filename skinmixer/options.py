@@ -36,6 +36,8 @@ class FusionParams:
     reach: float = _opt(6.0, 0.0, 100.0, "with 3+ models, a model farther than this many h ranks below "
                                          "the nearer ones in the blend")
     agree: float = _opt(0.25, 0.0, 10.0, "a preserved face lies within this many h of the blended surface")
+    meet: float = _opt(3.0, 0.0, 20.0, "faces within this many h of the kept side of a model they are joined "
+                                       "to go to the junction (where two kept parts meet)")
     near: float = _opt(1.0, 0.0, 10.0, "closing may re-add faces within this many h of the blended surface")
     stub: float = _opt(0.05, 0.0, 1.0, "a preserved piece under this fraction of its component's largest "
                                        "piece is dropped")
@@ -45,7 +47,10 @@ class FusionParams:
     keep_near: float = _opt(4.0, 0.0, 100.0, "junction pieces whose border comes within this many h of a "
                                              "cut loop are kept")
     pair: float = _opt(5.0, 0.1, 100.0, "loops further apart than this many h are not partners")
+    pair_ratio: float = _opt(4.0, 1.0, 1000.0, "... nor loops whose widths differ by more than this factor")
     pair_step: float = _opt(0.5, 0.01, 10.0, "loops are compared resampled every this many h")
+    pinhole: float = _opt(3.0, 0.0, 20.0, "a junction loop with no partner, no wider than this many h, is a "
+                                          "pinhole of the junction and is filled")
     shadow_reach: float = _opt(3.0, 0.0, 100.0, "a lone cut loop opens junction faces within this many h")
     shadow_margin: float = _opt(1.0, 0.0, 10.0, "faces within this many h of a loop's outline are under it")
     project_reach: float = _opt(1.5, 0.0, 10.0, "remeshed vertices within this many h of the blended shape "
@@ -65,6 +70,9 @@ class FusionParams:
                                                          "is within this many degrees of 90")
     presence_snap: float = _opt(0.02, 0.0, 0.5, "presence within this of 0 or 1 is snapped to it")
     presence_smoothing: int = _opt(3, 0, 100, "Laplacian smoothing steps of the fuzzy presence", kind="int")
+    junction_width: float = _opt(2.0, 0.0, 50.0, "the junction is a band this many local edge lengths to "
+                                                 "each side of the presence = 1/2 line; 0: every fuzzy face "
+                                                 "(the paper)")
     secondary_variance: float = _opt(0.04, 0.0, 1.0, "a separate piece whose presence varies less than this "
                                                      "is kept or dropped whole")
 

@@ -9,14 +9,14 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
-from .metrics import far_field_error, jitter_ratio, model_mesh_metrics, weight_metrics
+from .metrics import far_field_error, jitter_ratio, junction_faces, model_mesh_metrics, seam_band, weight_metrics
 from .metrics.guards import animation_warnings, mesh_warnings, scale_warnings
 from .metrics.mesh import face_provenance
 from .model import Model
 
 # What the fusion stage did (its facts), reported beside the measured figures.
-FUSION_FACTS = ("voxel", "voxel_nominal", "grid", "loops_cut", "loops_junction", "loops_paired", "holes_opened", "fallback_caps",
-                "fallback_flipped", "quad_pairs", "remesh_ops", "seam_vertices")
+FUSION_FACTS = ("voxel", "voxel_nominal", "grid", "loops_cut", "loops_junction", "loops_paired", "holes_opened",
+                "pinholes_filled", "fallback_caps", "fallback_flipped", "quad_pairs", "remesh_ops", "seam_vertices")
 
 
 def skeleton_section(plan) -> dict:
@@ -34,7 +34,9 @@ def mesh_section(plan, surf, model: Model, provenance=None) -> dict:
                 "preserved_faces": model.mesh.n_faces, "junction_faces": 0, "open_seam_edges": None}
     facts = {k: surf.facts[k] for k in FUSION_FACTS if k in surf.facts}
     inputs = {n: plan.models[n].mesh for n in surf.models}
-    return {**facts, **model_mesh_metrics(model, inputs, surf.facts["voxel"], plan.recipe.fusion, provenance)}
+    provenance = provenance if provenance is not None else _provenance(plan, surf, model)
+    return {**facts, **model_mesh_metrics(model, inputs, surf.facts["voxel"], plan.recipe.fusion, provenance),
+            **seam_band(plan, model, junction_faces(model), provenance, list(surf.models))}
 
 
 def animation_section(plan, surf, model: Model, provenance=None) -> list[dict]:

@@ -63,7 +63,7 @@ def fuse(plan, progress=None, params: FusionParams | None = None) -> Surface:
         h = h_grid
     delta = blend(sample(fields, pts, band=params.band * h), union, params.reach * h, linked)
     lap("field")
-    keep = [preserved_faces(m, p, fields, union, linked, region, h, params) for m, p in zip(models, pres)]
+    keep = [preserved_faces(i, models, pres, fields, union, linked, region, h, params) for i in range(len(models))]
     lap("faces")
     MV, MF, SV, SF = cut_isosurface(delta, pts, dims, models, [k & (p.decided < 0) for k, p in zip(keep, pres)],
                                     h, params)

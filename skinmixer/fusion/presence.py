@@ -18,6 +18,7 @@ import scipy.sparse as sp
 
 from ..geometry.components import face_components
 from ..geometry.edges import face_edges, mean_edge_length, weld_by_position
+from ..geometry.isoline import isoline_distance, vertex_edge_length
 from ..model import Model
 from ..options import FusionParams
 
@@ -90,7 +91,8 @@ def model_presence(model: Model, geometry: np.ndarray, region: tuple[np.ndarray,
     sums = np.bincount(canon, weights=p, minlength=len(p))
     counts = np.bincount(canon, minlength=len(p))
     p = (sums / np.maximum(counts, 1))[canon]
-    p = smooth_presence(p, tris, params.presence_smoothing, params.presence_snap)
+    # Smoothing runs on the welded triangles: the copies take their welded vertex's value.
+    p = smooth_presence(p, tris, params.presence_smoothing, params.presence_snap)[canon]
     comp = face_components(tris, len(p))
     decided = -np.ones(len(tris), dtype=np.int64)
     sizes = np.bincount(comp) if len(comp) else np.zeros(0, dtype=np.int64)
@@ -105,7 +107,37 @@ def model_presence(model: Model, geometry: np.ndarray, region: tuple[np.ndarray,
         elif sizes[c] < sizes.max() or region is None or not _touches(pos[model.mesh.triangles[faces]].reshape(-1, 3),
                                                                       region):
             decided[faces] = 1            # a kept prop / piece, or a body away from the fusion
+    if params.junction_width > 0:
+        blended = np.zeros(len(p), dtype=bool)
+        blended[tris[decided < 0]] = True
+        p = np.where(blended, narrow_presence(p, tris, pos, params.junction_width), p)[canon]
     return ModelPresence(canon, tris, p, comp, decided)
+
+
+def narrow_presence(p: np.ndarray, tris: np.ndarray, positions: np.ndarray, width: float) -> np.ndarray:
+    """(V,) presence that goes from 1 to 0 within ``width`` local edge lengths of its 1/2 line.
+
+    Game meshes blend skin weights over whole body regions, so the paper's fuzzy region
+    (every face with presence strictly between 0 and 1) can be a whole skull or chest; the
+    seam belongs where the presence crosses 1/2. Each vertex gets the ramp
+    ``1/2 + d / (2 width l)`` (d its signed distance along the mesh to that line, positive
+    on the kept side; l the mean edge length at the line where d is measured), clipped to [0, 1], or its own
+    presence where that is already farther from 1/2: the band is never wider than before.
+    Vertices of a piece that never crosses 1/2 go to the side they are on.
+
+    Parameters
+    ----------
+    p : (V,) smoothed presence; tris : (F, 3) welded triangles; positions : (V, 3)
+    width : band half-width in local edge lengths
+    """
+    scale = width * vertex_edge_length(positions, tris)
+    d, entry = isoline_distance(positions, tris, p, 0.5, limit=float(scale.max()) if len(scale) else 0.0)
+    scale = scale[entry]              # the edge length where the path leaves the line
+    kept = p >= 0.5
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ramp = np.clip(0.5 + np.where(kept, 0.5, -0.5) * d / scale, 0.0, 1.0)
+    ramp = np.where(np.isfinite(d) & (scale > 0), ramp, np.where(kept, 1.0, 0.0))
+    return np.where(kept, np.maximum(p, ramp), np.minimum(p, ramp))
 
 
 def _touches(points: np.ndarray, region) -> bool:
@@ -125,7 +157,7 @@ def open_close(selected: np.ndarray, tris: np.ndarray, n_vertices: int, allowed:
 
     Erosion drops faces touching an unselected face; dilation adds faces touching a
     selected one, but only where ``allowed`` (a face the blended surface passes through).
-    Opening removes thin peninsulas and specks; closing fills pinholes.
+    Opening removes thin peninsulas and specks; closing fills pinholes and never removes.
     """
     G = face_graph(tris, n_vertices)
 
@@ -136,9 +168,14 @@ def open_close(selected: np.ndarray, tris: np.ndarray, n_vertices: int, allowed:
         return s | ((G @ s.astype(np.float64) > 0) & allowed)
 
     s = selected.copy()
-    for op in [erode] * steps + [dilate] * steps + [dilate] * steps + [erode] * steps:   # open, then close
+    for op in [erode] * steps + [dilate] * steps:        # open
         s = op(s)
-    return s
+    closed = s
+    for op in [dilate] * steps + [erode] * steps:        # close
+        closed = op(closed)
+    # The dilation stops where faces are not allowed, so the erosion after it would eat a
+    # ring off that border: closing only ever adds.
+    return s | closed
 
 
 def fusion_region(models: list[Model], pres: list[ModelPresence], fused_points: np.ndarray,

@@ -8,6 +8,7 @@ behind are dropped. Whole-decided components (props, separate pieces) are kept a
 
 from __future__ import annotations
 
+import igl
 import numpy as np
 
 from ..geometry.components import face_components
@@ -17,15 +18,21 @@ from .field import ModelField, blend, sample
 from .presence import ModelPresence, open_close
 
 
-def preserved_faces(m: Model, p: ModelPresence, fields: list[ModelField], union: np.ndarray, linked: np.ndarray,
-                    region, h: float, params: FusionParams) -> np.ndarray:
-    """(F,) bool faces of model ``m`` kept verbatim.
+def preserved_faces(mi: int, models: list[Model], pres: list[ModelPresence], fields: list[ModelField],
+                    union: np.ndarray, linked: np.ndarray, region, h: float, params: FusionParams) -> np.ndarray:
+    """(F,) bool faces of model ``models[mi]`` kept verbatim.
+
+    Besides presence and agreement with the blended surface, a face within ``meet`` h of
+    the kept side of a model it is joined to is left to the junction: where two kept parts
+    meet (a tail's base on a back), both must stop short of the crease, or the trimmed
+    isosurface has nothing left between them to join.
 
     Parameters
     ----------
-    p : the model's presence; fields : every model's field; union, linked : (M, M) bool
-        model relations (see :func:`.field.relations`); region : (lo, hi) fusion box
+    pres : every model's presence; fields : every model's field; union, linked : (M, M)
+        bool model relations (see :func:`.field.relations`); region : (lo, hi) fusion box
     """
+    m, p = models[mi], pres[mi]
     fp = p.face_presence()
     whole = p.decided == 1
     cand = (p.decided < 0) & (fp >= 1.0).all(axis=1)
@@ -42,8 +49,19 @@ def preserved_faces(m: Model, p: ModelPresence, fields: list[ModelField], union:
         d = np.abs(blend(sample(fields, q), union, params.reach * h, linked)).reshape(7, -1).max(axis=0)
         ok[idx] = d <= params.agree * h
         near[idx] = d <= params.near * h
+        corners = V[tri[idx]].reshape(-1, 3)
+        for j in np.nonzero(linked[mi])[0]:
+            other = _kept_side(pres[j])
+            if len(other):
+                d2, _, _ = igl.point_mesh_squared_distance(corners, models[j].mesh.positions, other)
+                ok[idx] &= (d2.reshape(-1, 3) > (params.meet * h) ** 2).all(axis=1)
     sel = open_close(ok, p.tris, len(p.canon), near) & cand
     return drop_stubs(sel, p, params.stub) | whole
+
+
+def _kept_side(p: ModelPresence) -> np.ndarray:
+    """(k, 3) welded triangles of a model's blended kept side (presence >= 1/2 at every corner)."""
+    return p.tris[(p.decided < 0) & (p.face_presence() >= 0.5).all(axis=1)]
 
 
 def drop_stubs(sel: np.ndarray, p: ModelPresence, stub: float) -> np.ndarray:

@@ -5,7 +5,8 @@ matched with the nearest trimmed loop C and the two are joined by a least-area s
 (:func:`~skinmixer.geometry.loft.loft`), which always closes; L's vertices are the
 preserved vertices themselves, shared, not duplicated. A loop left without a partner opens
 a hole in the surface it faces (:func:`~skinmixer.geometry.shadow.shadow`) and is lofted to
-that hole; one left without any is capped by a fan (counted in the facts and the report).
+that hole; one left without any is capped by a fan (counted in the facts and the report),
+unless it is a pinhole of the junction itself (``pinhole`` h across), which is filled.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import numpy as np
 from ..geometry.components import face_components
 from ..geometry.edges import edge_counts
 from ..geometry.loft import fan, loft
-from ..geometry.loops import border_loops, loop_area_vector, pair_loops, simple_loops
+from ..geometry.loops import border_loops, loop_area_vector, loop_width, pair_loops, simple_loops
 from ..geometry.shadow import shadow
 from ..geometry.trim import keep_near
 from ..options import FusionParams
@@ -73,7 +74,9 @@ def open_lone_loops(models, pres, keep, cut, SV, SF, h, params: FusionParams):
     """
     L_pts = [models[mi].mesh.positions[loop] for mi, loop in cut]
     C_loops = junction_loops(SF)
-    _, lone_l, lone_c = pair_loops(L_pts, [SV[c] for c in C_loops], params.pair_step * h, params.pair * h)
+    _, lone_l, lone_c = _pair(L_pts, [SV[c] for c in C_loops], h, params)
+    pinholes = {j for j in lone_c if is_pinhole(SV[C_loops[j]], h, params)}     # filled by the stitch
+    lone_c = [j for j in lone_c if j not in pinholes]
     keep = [k.copy() for k in keep]
     holes = 0
     opened: set[int] = set()
@@ -91,14 +94,15 @@ def open_lone_loops(models, pres, keep, cut, SV, SF, h, params: FusionParams):
             keep[best[1]][best[2]] = False
             holes += 1
             opened.add(j)
-    # A junction piece none of whose loops has a partner or a hole is a speck the trim left
-    # near a preserved surface: drop it rather than cap it.
+    # A junction piece none of whose loops has a partner or a hole (pinholes aside) is a
+    # speck the trim left near a preserved surface: drop it rather than cap it.
     if len(SF):
         comp = face_components(SF, len(SV))
         vcomp = np.full(len(SV), -1)
         vcomp[SF.ravel()] = np.repeat(comp, 3)
-        joined = {int(vcomp[C_loops[j][0]]) for j in range(len(C_loops)) if j not in lone_c or j in opened}
-        loose = {int(vcomp[C_loops[j][0]]) for j in lone_c} - joined
+        joined = {int(vcomp[C_loops[j][0]]) for j in range(len(C_loops))
+                  if (j not in lone_c and j not in pinholes) or j in opened}
+        loose = {int(vcomp[c[0]]) for c in C_loops} - joined
         if loose:
             SF = SF[~np.isin(comp, list(loose))]
     for i in lone_l:
@@ -107,6 +111,16 @@ def open_lone_loops(models, pres, keep, cut, SV, SF, h, params: FusionParams):
             SF = SF[~patch]
             holes += 1
     return keep, SF, holes
+
+
+def is_pinhole(points: np.ndarray, h: float, params: FusionParams) -> bool:
+    """Whether a loop (k, 3) is no wider than ``pinhole`` h: a lone junction loop that small
+    is a pinhole the marching cubes left in the junction, not an end to join."""
+    return loop_width(points) <= params.pinhole * h
+
+
+def _pair(L_pts, C_pts, h, params: FusionParams):
+    return pair_loops(L_pts, C_pts, params.pair_step * h, params.pair * h, params.pair_ratio)
 
 
 def stitch(names, models, pres, keep, SV, SF, h, params: FusionParams, holes: int = 0) -> Surface:
@@ -126,7 +140,9 @@ def stitch(names, models, pres, keep, SV, SF, h, params: FusionParams, holes: in
     n_p = len(P)
     C_loops = [c + n_p for c in junction_loops(SF)]
     allV = np.vstack([P, SV]) if len(SV) else P
-    pairs, lone_l, lone_c = pair_loops(L_pts, [allV[c] for c in C_loops], params.pair_step * h, params.pair * h)
+    pairs, lone_l, lone_c = _pair(L_pts, [allV[c] for c in C_loops], h, params)
+    pinholes = [C_loops[j] for j in lone_c if is_pinhole(allV[C_loops[j]], h, params)]
+    lone_c = [j for j in lone_c if not is_pinhole(allV[C_loops[j]], h, params)]
     new_tris = [SF + n_p] if len(SF) else []
     flipped = 0
     for i, j in pairs:
@@ -136,7 +152,7 @@ def stitch(names, models, pres, keep, SV, SF, h, params: FusionParams, holes: in
             flipped += 1
         new_tris.append(loft(L, C, allV[L], allV[C]))
     extra = []
-    for loop in [L_loops[i] for i in lone_l] + [C_loops[j] for j in lone_c]:
+    for loop in [L_loops[i] for i in lone_l] + [C_loops[j] for j in lone_c] + pinholes:
         new_tris.append(fan(loop, len(allV) + len(extra)))
         extra.append(allV[loop].mean(axis=0))
     if extra:
@@ -151,7 +167,8 @@ def stitch(names, models, pres, keep, SV, SF, h, params: FusionParams, holes: in
                 np.concatenate(vsrc + [np.full(n_new, -1)]).astype(np.int64), None)
     caps = len(lone_l) + len(lone_c)
     s.facts.update({"loops_cut": len(L_loops), "loops_junction": len(C_loops), "loops_paired": len(pairs),
-                    "holes_opened": holes, "fallback_caps": caps, "fallback_flipped": flipped})
+                    "holes_opened": holes, "pinholes_filled": len(pinholes), "fallback_caps": caps,
+                    "fallback_flipped": flipped})
     if caps or flipped:
         log.warning("junction: %d loops capped with a fan, %d strips flipped (see the report)", caps, flipped)
     return s

@@ -123,12 +123,22 @@ def loop_distance(a: np.ndarray, b: np.ndarray) -> float:
     return 0.5 * (cKDTree(b).query(a)[0].mean() + cKDTree(a).query(b)[0].mean())
 
 
-def pair_loops(L: list[np.ndarray], C: list[np.ndarray], step: float, max_distance: float):
+def loop_width(points: np.ndarray) -> float:
+    """The diagonal of a loop's (k, 3) bounding box."""
+    return float(np.linalg.norm(np.ptp(points, axis=0))) if len(points) else 0.0
+
+
+def pair_loops(L: list[np.ndarray], C: list[np.ndarray], step: float, max_distance: float,
+               max_ratio: float = np.inf):
     """Match preserved loops L (point arrays) with junction loops C, greedily one to one by
-    increasing distance up to ``max_distance``. Returns pairs (l, c) and the unpaired of each."""
+    increasing distance up to ``max_distance``, never two loops whose widths differ by more
+    than ``max_ratio`` (a pinhole beside a limb's cut is no partner of it). Returns pairs
+    (l, c) and the unpaired of each."""
     rl = [resample_loop(x, step) for x in L]
     rc = [resample_loop(x, step) for x in C]
-    cands = sorted((loop_distance(a, b), i, j) for i, a in enumerate(rl) for j, b in enumerate(rc))
+    wl, wc = [loop_width(x) for x in L], [loop_width(x) for x in C]
+    cands = sorted((loop_distance(a, b), i, j) for i, a in enumerate(rl) for j, b in enumerate(rc)
+                   if max(wl[i], wc[j]) <= max_ratio * max(min(wl[i], wc[j]), 1e-300))
     used_l, used_c, pairs = set(), set(), []
     for d, i, j in cands:
         if d > max_distance:

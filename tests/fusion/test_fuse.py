@@ -145,15 +145,17 @@ def test_fusion_is_deterministic():
 
 @pytest.mark.slow
 def test_fusion_params_reach_the_stage():
-    """A recipe's "fusion" object is the stage's: a coarser voxel gives a coarser junction."""
+    """A recipe's "fusion" object is the stage's: a coarser voxel; the paper's whole fuzzy
+    region (``junction_width`` 0) instead of the seam band on an arm blended far down."""
     models, actions = REAL_MIXES["tail"]
     spec = {k: dict(v, path=str(ASSETS / v["path"])) for k, v in models.items()}
     asset("fox")
-    plan = plan_recipe({"models": spec, "actions": actions, "fusion": {"voxel_factor": 1.6}})
-    coarse = fuse(plan)
-    fine = mixed("tail").surface
-    assert coarse.facts["voxel"] > 1.5 * fine.facts["voxel"]
-    assert coarse.junction_faces.sum() < fine.junction_faces.sum()
+    coarse = fuse(plan_recipe({"models": spec, "actions": actions, "fusion": {"voxel_factor": 1.6}}))
+    assert coarse.facts["voxel"] > 1.5 * mixed("tail").surface.facts["voxel"]
+    models, actions = REAL_MIXES["arm_swap"]
+    spec = {k: dict(v, path=str(ASSETS / v["path"])) for k, v in models.items()}
+    paper = fuse(plan_recipe({"models": spec, "actions": actions, "fusion": {"junction_width": 0}}))
+    assert paper.junction_faces.sum() > 2 * mixed("arm_swap").surface.junction_faces.sum()
 
 
 def test_a_mesh_coarser_than_its_part_still_gives_a_closed_surface():

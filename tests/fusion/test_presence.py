@@ -1,11 +1,13 @@
-"""Presence: snapping, smoothing that keeps fixed values, morphological regularization."""
+"""Presence: snapping, smoothing that keeps fixed values, the seam band, morphological regularization."""
 
 import numpy as np
 
 from conftest import ROOT
 from shapes import quad_grid
 from skinmixer.gltf import read
-from skinmixer.fusion.presence import model_presence, open_close, smooth_presence
+from skinmixer.fusion.presence import model_presence, narrow_presence, open_close, smooth_presence
+from skinmixer.geometry.isoline import vertex_edge_length
+from skinmixer.options import FusionParams
 
 
 def test_smoothing_keeps_snapped_values():
@@ -28,6 +30,9 @@ def test_open_close_removes_specks_and_fills_pinholes():
     speck = np.zeros(len(F), dtype=bool)
     speck[10] = True
     assert not open_close(speck, F, len(V), allowed).any()
+    # Closing never eats the border of a selection that ends where faces are not allowed.
+    half = np.arange(len(F)) < len(F) // 2
+    assert np.array_equal(open_close(half, F, len(V), half), half)
 
 
 def test_secondary_components_are_decided_whole():
@@ -43,3 +48,31 @@ def test_secondary_components_are_decided_whole():
     assert (p.decided[skirt] == 0).all() and (p.decided[hat] == 1).all()
     body = m.mesh.face_material == mat["shirt"]
     assert (p.decided[body] == -1).all()        # the body spans the cut: it is blended
+
+
+def test_narrowing_puts_the_blend_in_a_band_around_the_half_line():
+    """Weights blended over a whole region (presence 0 -> 1 over 20 edges) become a band
+    ``width`` edges to each side of the 1/2 line; a blend already narrower stays as it is."""
+    V, F = quad_grid(20)
+    p = V[:, 0] / 20.0
+    q = narrow_presence(p, F, V, 2.0)
+    x = V[:, 0]
+    edge = vertex_edge_length(V, F)[x == 10].max()      # 1.14: the grid's diagonals count
+    band = (q > 0) & (q < 1)
+    assert band.any() and np.all(np.abs(x[band] - 10) < 2 * edge)
+    assert (q[np.abs(x - 10) >= 2 * edge] % 1 == 0).all()
+    assert np.all((q >= 0.5) == (p >= 0.5))           # nothing changes side
+    sharp = np.clip((V[:, 0] - 9.5) / 1.0, 0, 1)
+    assert np.allclose(narrow_presence(sharp, F, V, 2.0), sharp, atol=1e-9)
+
+
+def test_model_presence_narrows_only_blended_pieces():
+    m = read(ROOT / "sample_assets" / "humanoid.glb")
+    geometry = np.ones(m.skeleton.n_joints, dtype=bool)
+    geometry[[m.skeleton.index(j) for j in ("upperarm.l", "lowerarm.l", "hand.l")]] = False
+    wide = model_presence(m, geometry, params=FusionParams(junction_width=0))
+    narrow = model_presence(m, geometry)
+    assert np.array_equal(wide.decided, narrow.decided)
+    fuzzy = lambda p: int(((p.presence > 0) & (p.presence < 1)).sum())   # noqa: E731
+    assert 0 < fuzzy(narrow) <= fuzzy(wide)
+    assert np.array_equal(wide.presence >= 0.5, narrow.presence >= 0.5)

@@ -52,3 +52,12 @@ def test_loop_area_vector_is_the_normal_times_twice_the_area():
     square = np.array([[0, 0, 0], [2, 0, 0], [2, 2, 0], [0, 2, 0]], float)
     assert np.allclose(loop_area_vector(square), [0, 0, 8])
     assert np.allclose(loop_area_vector(square[::-1]), [0, 0, -8])
+
+
+def test_loops_of_very_different_widths_do_not_pair():
+    big = circle(24, 0.0, r=5.0)
+    pin = circle(6, 0.2, r=0.3)
+    pairs, lone_l, lone_c = pair_loops([big], [pin], 0.2, 10.0)
+    assert pairs == [(0, 0)]                                   # without a ratio the pinhole is nearest
+    pairs, lone_l, lone_c = pair_loops([big], [pin, circle(24, 0.5, r=4.5)], 0.2, 10.0, max_ratio=4.0)
+    assert pairs == [(0, 1)] and lone_c == [0]

@@ -1,0 +1,128 @@
+"""How narrow the junction is: the seam band of issue 14, measured on the output.
+
+The cut of each input is where its presence (recomputed from the inputs, before the
+fusion narrows it) crosses 1/2, and where its kept part enters another input's kept part
+(the 1/2 level of that part's winding number along its edges). The figures:
+
+* ``junction_band_edges``: distance to the nearest cut point, in the local edge length
+  there (p95, max), of the junction vertices that lie on an input's surface (within half
+  a local edge length): the input surface the junction took over. Junction vertices off
+  every input (a cap over a removed limb, a bridge across a gap) are new surface where the
+  inputs had none, and are not counted;
+* ``kept_far_faces`` / ``kept_far_verbatim``: the faces of the inputs' kept sides (scraps
+  cut off from their part aside) farther
+  than ``junction_width + 1`` local edge lengths from every cut, outside every other kept
+  part, and how many of them the output holds verbatim.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import igl
+import numpy as np
+from scipy.spatial import cKDTree
+
+from ..fusion.presence import model_presence
+from ..fusion.preserve import drop_stubs
+from ..geometry.isoline import isoline_points, vertex_edge_length
+from ..model import Model
+
+NEAREST = 32
+
+
+@dataclass
+class Cut:
+    """The inputs' cut points ``points`` (k, 3) with the local edge length ``scale`` (k,)
+    there, and per input its kept faces ``kept`` (F_i,) bool."""
+
+    points: np.ndarray
+    scale: np.ndarray
+    kept: list[np.ndarray]
+
+    def edges_away(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(q,) distance of each point of Q (q, 3) to the cut in local edge lengths: the
+        smallest ratio over its ``NEAREST`` nearest cut points (the inputs' edge lengths
+        differ, so the nearest point is not always the one in whose band Q lies); and (q,)
+        that point's edge length."""
+        k = min(NEAREST, len(self.points))
+        d, i = cKDTree(self.points).query(Q, k=k)
+        d, i = d.reshape(len(Q), k), i.reshape(len(Q), k)
+        r = d / np.maximum(self.scale[i], 1e-12)
+        best = np.argmin(r, axis=1)
+        rows = np.arange(len(Q))
+        return r[rows, best], self.scale[i[rows, best]]
+
+
+def input_cut(plan, names: list[str]) -> Cut | None:
+    """The cut of the inputs ``names`` of a plan (None where there is none)."""
+    params = dataclasses.replace(plan.recipe.fusion, junction_width=0.0)
+    pres, kept = [], []
+    for n in names:
+        p = model_presence(plan.models[n], plan.geometry[n], None, params)
+        pres.append(p)
+        side = np.where(p.decided >= 0, p.decided == 1, (p.face_presence() >= 0.5).all(axis=1))
+        # A scrap cut off from its part (a hoof weighted to an IK joint the remove keeps) is
+        # not the kept side: the fusion drops it too.
+        kept.append(drop_stubs(side & (p.decided < 0), p, params.stub) | (p.decided == 1))
+    pts, scale = [], []
+    for i, (n, p) in enumerate(zip(names, pres)):
+        V = plan.models[n].mesh.positions
+        here = [isoline_points(V, p.tris[p.decided < 0], p.presence)]
+        for j, m in enumerate(names):
+            if j != i and kept[j].any() and kept[i].any():
+                used = np.unique(p.tris[kept[i]])
+                w = np.zeros(len(V))
+                w[used] = igl.fast_winding_number(plan.models[m].mesh.positions, pres[j].tris[kept[j]], V[used])
+                here.append(isoline_points(V, p.tris[kept[i]], w))
+        here = np.vstack(here)
+        if len(here):
+            used = np.unique(p.tris)
+            _, k = cKDTree(V[used]).query(here)
+            pts.append(here)
+            scale.append(vertex_edge_length(V, p.tris)[used[k]])
+    if not pts:
+        return None
+    return Cut(np.vstack(pts), np.concatenate(scale), kept)
+
+
+def junction_reach(plan, names: list[str], cut: Cut, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(q,) distance of the points Q (q, 3) to the cut in local edge lengths, and (q,) bool
+    whether each lies on an input's surface (within half that length)."""
+    r, length = cut.edges_away(Q)
+    on = np.zeros(len(Q), dtype=bool)
+    for n in names:
+        m = plan.models[n].mesh
+        d2, _, _ = igl.point_mesh_squared_distance(Q, m.positions, m.triangles)
+        on |= np.sqrt(d2) <= 0.5 * length
+    return r, on
+
+
+def seam_band(plan, model: Model, junction: np.ndarray, provenance: tuple[np.ndarray, np.ndarray],
+              names: list[str]) -> dict:
+    """The band figures of the output ``model`` whose ``junction`` (F,) bool faces the
+    fusion made; ``provenance`` is :func:`~.mesh.face_provenance` over the inputs ``names``."""
+    width = plan.recipe.fusion.junction_width
+    cut = input_cut(plan, names)
+    out = {"junction_width": width, "junction_band_edges": None, "kept_far_faces": 0, "kept_far_verbatim": 0}
+    if cut is None:
+        return out
+    jv = np.unique(model.mesh.triangles[junction])
+    if len(jv):
+        r, on = junction_reach(plan, names, cut, model.mesh.positions[jv])
+        if on.any():
+            out["junction_band_edges"] = {"p95": float(np.percentile(r[on], 95)), "max": float(r[on].max())}
+    face_model, face_source = provenance
+    for i, n in enumerate(names):
+        m = plan.models[n].mesh
+        idx = np.nonzero(cut.kept[i])[0]
+        corners = m.positions[m.triangles[idx]]
+        far = (cut.edges_away(corners.reshape(-1, 3))[0].reshape(-1, 3) > width + 1).all(axis=1)
+        for j, o in enumerate(names):
+            if j != i and cut.kept[j].any():
+                om = plan.models[o].mesh
+                far &= igl.fast_winding_number(om.positions, om.triangles[cut.kept[j]], corners.mean(axis=1)) < 0.5
+        out["kept_far_faces"] += int(far.sum())
+        out["kept_far_verbatim"] += int(np.isin(idx[far], face_source[face_model == i]).sum())
+    return out
