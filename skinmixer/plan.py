@@ -15,6 +15,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import shortest_path
 
+from .contact import BRIDGE, TOUCH, contact
 from .model import Model, Skeleton
 from .normalize import height, normalize
 from .options import BoneMapOptions
@@ -49,6 +50,7 @@ class Plan:
     base : the receiving model; order : models in positioning order (base first)
     drivers : per output joint, the model whose clips drive it (for a fused joint: the
         donor of a replace, the receiver of an attach)
+    contacts : the parts moved to touch what they are grafted on (:class:`~skinmixer.contact.Contact`)
     """
 
     recipe: Recipe
@@ -61,6 +63,7 @@ class Plan:
     base: str
     order: list[str] = field(default_factory=list)
     drivers: list[str] = field(default_factory=list)
+    contacts: list = field(default_factory=list)
 
 
 def _subtree(children: list[list[int]], j: int) -> list[int]:
@@ -107,10 +110,14 @@ def _positioning_order(rec: Recipe) -> list[str]:
     return order
 
 
-def position_donors(rec: Recipe, models: dict[str, Model], order: list[str]) -> dict[str, Model]:
+def position_donors(rec: Recipe, models: dict[str, Model], order: list[str], geometry: dict | None = None,
+                    contacts: list | None = None) -> dict[str, Model]:
     """Translate each donor so its fused joints land on their (already moved) targets, plus
-    the donor's recipe ``offset``."""
+    the donor's recipe ``offset`` and the graft's own; then, with ``geometry`` (:func:`survival`'s), move a part
+    that touches nothing of its target onto it (:func:`~skinmixer.contact.contact`; each move
+    appended to ``contacts``)."""
     out = dict(models)
+    contacts = contacts if contacts is not None else []
     if any(rec.models[order[0]].offset):
         raise rec.error(f"models.{order[0]}.offset", "the receiving model stays where it is; offset moves a grafted "
                         "model")
@@ -128,11 +135,20 @@ def position_donors(rec: Recipe, models: dict[str, Model], order: list[str]) -> 
             seen[F] = a.target
             tsk = out[a.target.model].skeleton
             goal = tsk.bind_matrices[tsk.index(a.target.joint), :3, 3]
-            d = goal - sk.bind_matrices[F, :3, 3] + np.asarray(rec.models[m].offset)
+            d = goal - sk.bind_matrices[F, :3, 3] + np.asarray(rec.models[m].offset) + np.asarray(a.offset)
             part = [F] + _subtree(kids, sk.index(a.source.joint))
             for j in part:       # deeper fusion nodes come later and win inside their own part
                 fixed[j] = d
         out[m] = translate_joints(out[m], propagate_translations(sk.parents, fixed))
+        if rec.models[m].contact and geometry is not None:
+            for a in grafts:
+                union = a.op == "attach" or a.blend == "union"
+                c = contact(out[m], geometry[m], out[a.target.model], geometry[a.target.model], (m, a.target.model),
+                            TOUCH if union else BRIDGE)
+                if c is not None:
+                    part = [_fusion_node(sk, a)] + _subtree(kids, sk.index(a.source.joint))
+                    out[m] = translate_joints(out[m], propagate_translations(sk.parents, {j: c.translation for j in part}))
+                    contacts.append(c)
     return out
 
 
@@ -358,11 +374,13 @@ def make_plan(rec: Recipe, raw: dict[str, Model], options: BoneMapOptions | None
     ``options`` default to the recipe's ``bone_map``."""
     check_recipe(rec, {m: raw[m].skeleton for m in rec.models})
     order = _positioning_order(rec)
-    prepared = position_donors(rec, prepare_models(rec, raw), order)
-    kept, geom = survival(rec, prepared)
+    prepared = prepare_models(rec, raw)
+    kept, geom = survival(rec, prepared)          # topology only: the same before and after the moves
+    contacts: list = []
+    prepared = position_donors(rec, prepared, order, geom, contacts)
     sk_r, origins, out_of, drivers = _output_skeleton(rec, prepared, kept, order)
     maps = {m: bone_map(prepared[m].skeleton, sk_r, out_of[m], options or rec.bone_map) for m in rec.models}
-    return Plan(rec, prepared, sk_r, origins, kept, geom, maps, order[0], order, drivers)
+    return Plan(rec, prepared, sk_r, origins, kept, geom, maps, order[0], order, drivers, contacts)
 
 
 def plan_json(plan: Plan) -> dict:

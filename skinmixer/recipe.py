@@ -44,13 +44,16 @@ class ModelSpec:
     """One input: its file, a scale (a number, or ``"auto"`` for the first model's height),
     an optional pose (per-joint rest rotations as XYZ Euler degrees, x applied first) and an
     optional offset: a translation of a grafted model from where its fused joint lands, in the
-    receiver's units (to pull a part out of a body, or onto it)."""
+    receiver's units (to pull a part out of a body, or onto it); ``contact`` (default true)
+    moves a grafted part that touches nothing onto what it is grafted on (see
+    :mod:`skinmixer.contact`)."""
 
     name: str
     path: Path
     scale: float | str = 1.0
     pose: dict[str, tuple[float, float, float]] = field(default_factory=dict)
     offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    contact: bool = True
 
 
 @dataclass
@@ -63,6 +66,7 @@ class Action:
     include_parent: bool = False
     blend: str = "blend"       # replace only: "blend" (paper Eq. 1) or "union" (min)
     index: int = 0             # position in the recipe, for messages
+    offset: tuple[float, float, float] = (0.0, 0.0, 0.0)   # replace / attach: moves this graft's part
 
 
 @dataclass
@@ -141,7 +145,7 @@ def parse_recipe(data, base: Path, origin: str = "<recipe>") -> Recipe:
 
 
 def _model_spec(origin: str, name: str, spec, base: Path) -> ModelSpec:
-    """One entry of ``models``: a path, or an object with path, scale and pose."""
+    """One entry of ``models``: a path, or an object with path, scale, pose, offset, contact."""
     where = f"models.{name}"
     if not name or ":" in name:
         raise RecipeError(origin, where, "model names must be non-empty and contain no ':'")
@@ -150,8 +154,8 @@ def _model_spec(origin: str, name: str, spec, base: Path) -> ModelSpec:
     if not isinstance(spec, dict):
         raise RecipeError(origin, where, "must be an object with a path")
     for key in spec:
-        if key not in ("path", "scale", "pose", "offset"):
-            raise RecipeError(origin, f"{where}.{key}", "unknown field (expected path, scale, pose, offset)")
+        if key not in ("path", "scale", "pose", "offset", "contact"):
+            raise RecipeError(origin, f"{where}.{key}", "unknown field (expected path, scale, pose, offset, contact)")
     path = spec.get("path")
     if not isinstance(path, str) or not path:
         raise RecipeError(origin, f"{where}.path", "is required (a glb / gltf file)")
@@ -167,19 +171,23 @@ def _model_spec(origin: str, name: str, spec, base: Path) -> ModelSpec:
     offset = spec.get("offset", [0.0, 0.0, 0.0])
     if not (isinstance(offset, list) and len(offset) == 3 and all(_number(v) for v in offset)):
         raise RecipeError(origin, f"{where}.offset", "must be [x, y, z], a translation in the receiver's units")
+    touch = spec.get("contact", True)
+    if not isinstance(touch, bool):
+        raise RecipeError(origin, f"{where}.contact", "must be true or false")
     p = Path(path)
     return ModelSpec(name, p if p.is_absolute() else base / p, scale,
-                     {j: tuple(float(v) for v in r) for j, r in pose.items()}, tuple(float(v) for v in offset))
+                     {j: tuple(float(v) for v in r) for j, r in pose.items()}, tuple(float(v) for v in offset), touch)
 
 
 def _action(origin: str, i: int, a, models: dict[str, ModelSpec]) -> Action:
-    """``actions[i]``: op, target, source, include_parent, blend."""
+    """``actions[i]``: op, target, source, include_parent, blend, offset."""
     where = f"actions[{i}]"
     if not isinstance(a, dict):
         raise RecipeError(origin, where, "must be an object")
     for key in a:
-        if key not in ("op", "target", "source", "include_parent", "blend"):
-            raise RecipeError(origin, f"{where}.{key}", "unknown field (expected op, target, source, include_parent, blend)")
+        if key not in ("op", "target", "source", "include_parent", "blend", "offset"):
+            raise RecipeError(origin, f"{where}.{key}",
+                              "unknown field (expected op, target, source, include_parent, blend, offset)")
     op = a.get("op")
     if op not in OPS:
         raise RecipeError(origin, f"{where}.op", f"{json.dumps(op)} is not one of {', '.join(OPS)}")
@@ -203,7 +211,12 @@ def _action(origin: str, i: int, a, models: dict[str, ModelSpec]) -> Action:
         raise RecipeError(origin, f"{where}.blend", f"{json.dumps(blend)} must be \"blend\" or \"union\"")
     if "blend" in a and op != "replace":
         raise RecipeError(origin, f"{where}.blend", "only applies to replace")
-    return Action(op, target, source, inc, blend, i)
+    offset = a.get("offset", [0.0, 0.0, 0.0])
+    if not (isinstance(offset, list) and len(offset) == 3 and all(_number(v) for v in offset)):
+        raise RecipeError(origin, f"{where}.offset", "must be [x, y, z], a translation in the receiver's units")
+    if "offset" in a and op not in GRAFTS:
+        raise RecipeError(origin, f"{where}.offset", "only applies to replace and attach")
+    return Action(op, target, source, inc, blend, i, tuple(float(v) for v in offset))
 
 
 def _options(origin: str, cls, raw, key: str):

@@ -10,7 +10,7 @@ import numpy as np
 
 from . import __version__
 from .metrics import far_field_error, jitter_ratio, junction_faces, model_mesh_metrics, seam_band, weight_metrics
-from .metrics.guards import animation_warnings, mesh_warnings, scale_warnings
+from .metrics.guards import animation_warnings, contact_warnings, mesh_warnings, scale_warnings
 from .metrics.mesh import face_provenance
 from .model import Model
 
@@ -81,7 +81,7 @@ def build_report(plan, surf, transferred, model: Model, timings: dict) -> dict:
     prov = _provenance(plan, surf, model)
     mesh = mesh_section(plan, surf, model, prov)
     animations = [] if preview else animation_section(plan, surf, model, prov)
-    warnings = scale_warnings(plan)
+    warnings = scale_warnings(plan) + contact_warnings(plan)
     if not preview:
         warnings += mesh_warnings(plan, surf, model, mesh, prov) + animation_warnings(animations)
     return {

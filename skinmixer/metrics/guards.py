@@ -48,6 +48,13 @@ def scale_warnings(plan) -> list[dict]:
     return out
 
 
+def contact_warnings(plan) -> list[dict]:
+    """``auto_contact``: a grafted part that touched nothing of its target, moved onto it."""
+    return [_warn("auto_contact", c.message(), model=c.donor, target=c.target, gap=c.gap,
+                  gap_edges=c.gap / c.edge, translation=[float(v) for v in c.translation])
+            for c in plan.contacts]
+
+
 def mesh_warnings(plan, surf, model: Model, mesh: dict, provenance=None) -> list[dict]:
     """``floating_body``, ``fallback_cap``, ``grid_coarsened``, ``buried_junction`` and
     ``part_mostly_lost`` from the measured ``mesh`` section and the output model

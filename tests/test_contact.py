@@ -1,0 +1,112 @@
+"""Automatic contact (skinmixer.contact): a grafted part placed away from what it is grafted
+on slides back until it touches, and says so; parts that touch stay where they are."""
+
+import json
+
+import igl
+import numpy as np
+import pytest
+
+from conftest import ROOT, asset
+from skinmixer.contact import part_surface, presence
+from skinmixer.geometry.edges import mean_edge_length
+from skinmixer.gltf import read
+from skinmixer.normalize import height
+from skinmixer.pipeline import mix, plan_recipe
+from skinmixer.recipe import RecipeError, load_recipe
+
+SAMPLES = ROOT / "sample_assets"
+
+
+def _tail(tmp_path, **dog):
+    rec = json.loads((SAMPLES / "humanoid_tail.mix.json").read_text())
+    rec["models"]["dog"].update(dog)
+    for spec in rec["models"].values():
+        spec["path"] = str(SAMPLES / spec["path"])
+    return rec
+
+
+def _away(rec):
+    """An offset that takes the tail well behind the body: a quarter of the human's height."""
+    plan = plan_recipe(rec)
+    return [0.0, 0.0, -0.25 * height(plan.models["human"])]
+
+
+def test_parts_that_touch_are_not_moved(tmp_path):
+    assert plan_recipe(_tail(tmp_path)).contacts == []
+
+
+def test_a_floating_tail_slides_back_until_it_touches(tmp_path):
+    rec = _tail(tmp_path)
+    rec["models"]["dog"]["offset"] = _away(rec)
+    plan = plan_recipe(rec)
+    assert len(plan.contacts) == 1
+    c = plan.contacts[0]
+    assert (c.donor, c.target) == ("dog", "human") and c.gap > 2 * c.edge
+    # It comes back towards where the plain graft put it (the offset points -z).
+    assert c.translation[2] > 0
+    r = mix(dict(rec, animations="none"))
+    codes = [w["code"] for w in r.report["warnings"]]
+    assert "auto_contact" in codes and "floating_body" not in codes
+    assert r.report["mesh"]["bodies"] == 1 and r.report["mesh"]["open_seam_edges"] == 0
+    w = next(w for w in r.report["warnings"] if w["code"] == "auto_contact")
+    assert np.allclose(w["translation"], c.translation) and "offset" in w["message"]
+
+
+def test_contact_false_leaves_it_floating_and_says_so(tmp_path):
+    rec = _tail(tmp_path, contact=False)
+    rec["models"]["dog"]["offset"] = _away(rec)
+    assert plan_recipe(rec).contacts == []
+    r = mix(dict(rec, animations="none"))
+    assert "floating_body" in [w["code"] for w in r.report["warnings"]]
+
+
+def test_an_action_offset_moves_only_its_graft(tmp_path):
+    rec = _tail(tmp_path, contact=False)
+    off = _away(rec)
+    a = plan_recipe(rec)
+    rec["actions"][0]["offset"] = off
+    b = plan_recipe(rec)
+    moved = b.models["dog"].skeleton.bind_matrices[:, :3, 3] - a.models["dog"].skeleton.bind_matrices[:, :3, 3]
+    tail = [b.models["dog"].skeleton.index(j) for j in ("tail_01",)]
+    assert np.allclose(moved[tail], off)
+    assert np.allclose(b.models["human"].mesh.positions, a.models["human"].mesh.positions)
+
+
+def test_recipe_checks_contact_and_action_offset(tmp_path):
+    rec = _tail(tmp_path, contact="yes")
+    p = tmp_path / "r.mix.json"
+    p.write_text(json.dumps(rec))
+    with pytest.raises(RecipeError, match="contact: must be true or false"):
+        load_recipe(p)
+    rec = _tail(tmp_path)
+    rec["actions"].append({"op": "remove", "target": "human:hand.l", "offset": [0, 0, 1]})
+    p.write_text(json.dumps(rec))
+    with pytest.raises(RecipeError, match="offset: only applies to replace and attach"):
+        load_recipe(p)
+
+
+def test_the_cut_is_the_border_of_the_kept_side():
+    plan = plan_recipe(SAMPLES / "humanoid_tail.mix.json")
+    dog = plan.models["dog"]
+    faces, cut = part_surface(dog, plan.geometry["dog"])
+    assert len(faces) and cut.any() and cut.sum() < 0.2 * len(np.unique(faces))
+
+
+def test_the_cut_of_a_segmented_robot_is_beside_its_removed_pieces():
+    """beetle_bot's pieces are rigid: no face spans the cut, so the cut is the kept vertices
+    within one edge length of a removed piece."""
+    m = read(asset("beetle_bot"))
+    geometry = np.ones(m.skeleton.n_joints, dtype=bool)
+    kids = m.skeleton.children()
+    stack = [m.skeleton.index("middle_upper_leg.L")]
+    while stack:
+        j = stack.pop()
+        geometry[j] = False
+        stack += list(kids[j])
+    faces, cut = part_surface(m, geometry)
+    kept = np.unique(faces)
+    assert 0 < cut.sum() < 0.5 * len(kept)
+    removed = ~(presence(m, geometry) >= 0.5)[m.mesh.triangles].any(axis=1)
+    d2, _, _ = igl.point_mesh_squared_distance(m.mesh.positions[cut], m.mesh.positions, m.mesh.triangles[removed])
+    assert np.sqrt(d2.max()) <= mean_edge_length(m.mesh.positions, faces) + 1e-9
