@@ -32,8 +32,8 @@ class Contact:
 
     def message(self) -> str:
         t = ", ".join(f"{v:.4g}" for v in self.translation)
-        return (f"{self.donor} touched nothing of {self.target} (gap {self.gap:.4g}, {self.gap / self.edge:.1f} "
-                f"edge lengths): moved by [{t}] to touch; set the model's \"offset\" (or \"contact\": false) to "
+        return (f"{self.donor}'s part did not reach {self.target} (gap {self.gap:.4g}, {self.gap / self.edge:.1f} "
+                f"edge lengths): moved by [{t}] to join it; set the model's \"offset\" (or \"contact\": false) to "
                 "place it yourself")
 
 

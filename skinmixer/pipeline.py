@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+
+import numpy as np
 
 from .animation import carry_morph_tracks, complete_animations
 from .errors import GltfError
@@ -13,6 +16,7 @@ from .fusion import Surface, fuse
 from .fusion import preview as surface_preview
 from .gltf import read
 from .model import Mesh, Model
+from .placement import apart_grafts
 from .plan import Plan, make_plan
 from .recipe import Recipe, RecipeError, load_recipe, parse_recipe
 from .report import build_report
@@ -64,6 +68,23 @@ def _check_animations(rec: Recipe, models: dict):
                 raise rec.error(f"animations[{k}]", f"{m} has no clip {c!r} (clips: {', '.join(names) or 'none'})")
 
 
+def _join_apart_grafts(rec: Recipe, raw: dict, plan, surf, progress):
+    """Fuse once more, with the moves of :func:`~skinmixer.placement.apart_grafts` added to
+    the actions' offsets, where a graft's part ended a body of its own (once: a part that
+    still does not join is reported as floating)."""
+    moves = [(i, c) for i, c in apart_grafts(plan, surf) if rec.models[c.donor].contact]
+    if not moves:
+        return plan, surf
+    actions = list(rec.actions)
+    for i, c in moves:
+        a = actions[i]
+        actions[i] = dataclasses.replace(a, offset=tuple(float(v) for v in np.add(a.offset, c.translation)))
+        log.info("%s", c.message())
+    plan = make_plan(dataclasses.replace(rec, actions=actions), raw)
+    plan.contacts += [c for _, c in moves]
+    return plan, fuse(plan, progress)
+
+
 def mix(recipe, stage=None, preview: bool = False, progress=None) -> Result:
     """Mix the models of a recipe into one rigged, skinned, animated character.
 
@@ -97,6 +118,8 @@ def mix(recipe, stage=None, preview: bool = False, progress=None) -> Result:
     done("plan", t)
     t = time.perf_counter()
     surf = surface_preview(plan) if preview else fuse(plan, progress)
+    if not preview:
+        plan, surf = _join_apart_grafts(rec, raw, plan, surf, progress)
     done("surface", t)
     t = time.perf_counter()
     tr = transfer(plan, surf)

@@ -40,7 +40,48 @@ HARD_MIXES = {
     "coarse_cylinder": ({"s": {"path": "rigged_simple.glb"}}, [{"op": "detach", "target": "s:Bone.001"}]),
 }
 
-ALL_MIXES = {**REAL_MIXES, **SURFACE_MIXES, **HARD_MIXES}
+# Free game characters (quaternius/, CC0: low-poly, weights blended over whole regions, some
+# of 4 meshes with 4 skins, segmented robots) with the older assets: issue 14's corpus. Every
+# one must close, keep its far faces verbatim and leave nothing floating; GAME_WARNINGS says
+# which warnings each may give (and no other).
+Q = "quaternius/"
+GAME_MIXES = {
+    "deer_taur": ({"deer": {"path": Q + "Deer.glb"}, "hum": {"path": Q + "cyberpunk_Character.glb", "scale": "auto"}},
+                  [{"op": "replace", "target": "deer:Neck1", "source": "hum:Abdomen"}]),
+    "wolf_taur": ({"wolf": {"path": Q + "Wolf.glb"}, "mech": {"path": Q + "George.glb", "scale": "auto"}},
+                  [{"op": "replace", "target": "wolf:Neck1", "source": "mech:Chest"}]),
+    "trex_head": ({"hum": {"path": Q + "cyberpunk_Character.glb"}, "rex": {"path": Q + "Trex.glb", "scale": "auto"}},
+                  [{"op": "replace", "target": "hum:Head", "source": "rex:Head"}]),
+    "raptor_tail": ({"hum": {"path": Q + "platformer_Character.glb"},
+                     "rex": {"path": Q + "Velociraptor.glb", "scale": "auto"}},
+                    [{"op": "attach", "target": "hum:Hips", "source": "rex:Tail1"}]),
+    "mermaid": ({"hum": {"path": Q + "cyberpunk_Character.glb"},
+                 "fish": {"path": Q + "Dolphin.glb", "scale": 0.15, "pose": {"Root": [-90, 0, 0]}}},
+                [{"op": "remove", "target": "hum:UpperLeg.L"}, {"op": "remove", "target": "hum:UpperLeg.R"},
+                 {"op": "attach", "target": "hum:Hips", "source": "fish:Spine2"}]),
+    "game_arm_swap": ({"cyber": {"path": Q + "cyberpunk_Character.glb"},
+                       "plat": {"path": Q + "platformer_Character.glb", "scale": "auto"}},
+                      [{"op": "replace", "target": "cyber:UpperArm.L", "source": "plat:UpperArm.L"}]),
+    "three_legs": ({"deer": {"path": Q + "Deer.glb"}}, [{"op": "remove", "target": "deer:FrontShoulder.L"}]),
+    "mech_deer_head": ({"mech": {"path": Q + "George.glb"}, "deer": {"path": Q + "Deer.glb", "scale": "auto"}},
+                       [{"op": "replace", "target": "mech:Head", "source": "deer:Head"}]),
+    "beetle_tail": ({"bot": {"path": "beetle_bot.glb"}, "wolf": {"path": Q + "Wolf.glb", "scale": "auto"}},
+                    [{"op": "attach", "target": "bot:body", "source": "wolf:Tail1"},
+                     {"op": "remove", "target": "bot:rear_thumb_2.L"}]),
+}
+GAME_WARNINGS = {
+    "deer_taur": {"auto_contact", "fallback_cap"},        # the torso slid onto the deer's chest
+    "wolf_taur": {"auto_contact", "fallback_cap"},
+    "trex_head": {"auto_contact", "fallback_cap", "part_mostly_lost"},
+    "raptor_tail": set(),
+    "mermaid": set(),
+    "game_arm_swap": {"fallback_cap"},
+    "three_legs": set(),
+    "mech_deer_head": {"fallback_cap"},
+    "beetle_tail": {"buried_junction"},                    # the tail's root sits inside the shell
+}
+
+ALL_MIXES = {**REAL_MIXES, **SURFACE_MIXES, **HARD_MIXES, **GAME_MIXES}
 
 # Removes on rigidly weighted, segmented robots: no face is fuzzy and nothing is fused, so
 # nothing blends; the pieces go or stay whole.

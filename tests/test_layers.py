@@ -17,7 +17,7 @@ LAYERS = [
     {"posing", "contact"},
     {"plan"},                                                              # the stages
     {"fusion", "animation"},
-    {"transfer"},
+    {"transfer", "placement"},
     {"metrics"},
     {"report", "samples", "info"},
     {"pipeline"},                                                          # the API

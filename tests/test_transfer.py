@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from conftest import ASSETS, REAL_MIXES, ROOT, asset, mixed
+from seams import seam_colours
 from skinmixer.pipeline import mix
 from skinmixer.skinning import pose
 
@@ -69,29 +70,10 @@ def test_materials_and_uvs_are_carried(result):
     assert m.mesh.normals is not None and np.allclose(np.linalg.norm(m.mesh.normals, axis=1), 1, atol=1e-6)
 
 
-def _seam(result):
-    """The junction's seam vertices, and the base colour (texture x factor x vertex colour,
-    sampled at each corner's UV) of the preserved corners at their positions, averaged."""
-    from skinmixer.geometry.edges import weld_by_position
-    from skinmixer.metrics import junction_faces
-    from skinmixer.textures import BaseColor
-    m = result.model
-    F, J = m.mesh.triangles, junction_faces(m)
-    seam = np.unique(F[J])
-    canon = weld_by_position(m.mesh.positions)
-    pres = np.nonzero(~J)[0]
-    c = BaseColor(m).at(np.repeat(pres, 3), np.tile(np.eye(3), (len(pres), 1)))[:, :3]
-    acc, cnt = np.zeros((m.mesh.n_vertices, 3)), np.zeros(m.mesh.n_vertices)
-    np.add.at(acc, canon[F[pres].ravel()], c)
-    np.add.at(cnt, canon[F[pres].ravel()], 1)
-    seam = seam[cnt[canon[seam]] > 0]                 # junction vertices on a preserved face's corner
-    return seam, acc[canon[seam]] / cnt[canon[seam], None]
-
-
 def test_seam_vertices_have_the_colour_of_the_faces_around_them(result):
     """No white outline (issue 14): every seam vertex of the junction shows the colour the
     preserved faces show there, within 0.1."""
-    seam, around = _seam(result)
+    seam, around = seam_colours(result.model)
     assert len(seam)
     diff = np.abs(result.model.mesh.colors[0][seam, :3] - around).max(axis=1)
     assert diff.max() < 0.1, (diff.max(), int((diff >= 0.1).sum()), len(seam))
@@ -102,7 +84,7 @@ def test_seam_colour_continues_into_the_junction(result):
     from skinmixer.geometry.edges import face_edges
     from skinmixer.metrics import junction_faces
     m = result.model
-    seam, _ = _seam(result)
+    seam, _ = seam_colours(result.model)
     on_seam = np.zeros(m.mesh.n_vertices, dtype=bool)
     on_seam[seam] = True
     e = face_edges(m.mesh.triangles[junction_faces(m)])

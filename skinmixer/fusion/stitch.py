@@ -165,6 +165,7 @@ def stitch(names, models, pres, keep, SV, SF, h, params: FusionParams, holes: in
                 np.concatenate(fsrc + [np.full(len(junction_faces), -1)]),
                 np.concatenate(vmodel + [np.full(n_new, -1)]).astype(np.int64),
                 np.concatenate(vsrc + [np.full(n_new, -1)]).astype(np.int64), None)
+    s.cut_loops = [(mi, pts) for (mi, _), pts in zip(cut, L_pts)]
     caps = len(lone_l) + len(lone_c)
     s.facts.update({"loops_cut": len(L_loops), "loops_junction": len(C_loops), "loops_paired": len(pairs),
                     "holes_opened": holes, "pinholes_filled": len(pinholes), "fallback_caps": caps,

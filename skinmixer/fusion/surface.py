@@ -30,6 +30,8 @@ class Surface:
         ``fallback_caps``, ``fallback_flipped``, ``quad_pairs``, ``remesh_ops`` and
         per-step ``timings_s``; the report's figures are measured on the output by
         :mod:`skinmixer.metrics`, not taken from here
+    cut_loops : (model index, (k, 3) points) of every preserved cut loop the stitch joined
+        (the placement check measures gaps between them)
     """
 
     positions: np.ndarray
@@ -41,6 +43,7 @@ class Surface:
     vertex_source: np.ndarray
     junction: Samples | None
     facts: dict = field(default_factory=dict)
+    cut_loops: list = field(default_factory=list)
 
     @property
     def junction_faces(self) -> np.ndarray:
