@@ -258,3 +258,42 @@ def test_installed_names(tmp_path):
     r = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert r.stdout.split() == ["None", "None", "True"]
+
+
+def _seam_ring(ctx, model, yaw):
+    """Per junction pixel on the junction's border: the largest channel difference between its
+    shaded colour and the mean of the preserved pixels next to it (colours in [0, 1])."""
+    from scipy.ndimage import binary_dilation
+    from skinmixer_viewer import Renderer
+    r = Renderer(model, (384, 384), ctx=ctx)
+    r.set_mode("junction")
+    tag = r.render(None, 0.0, "lbs", yaw=yaw).astype(int)
+    r.set_mode("shaded")
+    img = r.render(None, 0.0, "lbs", yaw=yaw).astype(float) / 255
+    red = (tag[..., 0] > 180) & (tag[..., 1] < 90)
+    grey = (np.abs(tag[..., 0] - tag[..., 1]) < 12) & (tag[..., 0] < 215)    # preserved, not background
+    diffs = []
+    for y, x in zip(*np.nonzero(red & binary_dilation(grey))):
+        win = (slice(max(y - 1, 0), y + 2), slice(max(x - 1, 0), x + 2))
+        if grey[win].any():
+            diffs.append(np.abs(img[y, x] - img[win][grey[win]].mean(axis=0)).max())
+    return np.array(diffs)
+
+
+@pytest.mark.parametrize("name", ["centaur", "winged_humanoid"])
+def test_rendered_seam_has_no_outline(ctx, name):
+    """Issue 14 on the image: the junction's pixels along its border have the colour of the
+    preserved pixels just across it, within 0.1 per channel, from two sides; the same check
+    sees a white outline painted on the seam vertices. A quarter of the ring may lie on a
+    silhouette over a farther surface: the median and the 75th percentile are the seam's own."""
+    import copy
+    from conftest import mixed_sample
+    from seams import seam_colours
+    model = mixed_sample(name).model
+    for yaw in (35.0, 215.0):
+        d = _seam_ring(ctx, model, yaw)
+        assert len(d) > 20 and np.median(d) < 0.1 and np.percentile(d, 75) < 0.1, (yaw, np.percentile(d, [50, 75]))
+    white = copy.deepcopy(model)
+    seam, _ = seam_colours(white)
+    white.mesh.colors[0][seam, :3] = 1.0
+    assert np.percentile(_seam_ring(ctx, white, 35.0), 75) >= 0.1
