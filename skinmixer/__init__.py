@@ -7,11 +7,24 @@ as a glb-in, glb-out tool.
 __version__ = "0.1.0"
 
 from .errors import GltfError, SkinmixerError  # noqa: E402
-from .gltf import read as load  # noqa: E402
-from .gltf import write as save  # noqa: E402
-from .model import Clip, Materials, Mesh, Model, Skeleton, Skin, Track  # noqa: E402
-from .pipeline import Result, mix  # noqa: E402
-from .recipe import Recipe, RecipeError, load_recipe  # noqa: E402
+
+# The rest loads on first use (PEP 562): the command line starts without numpy, scipy and
+# libigl, so a Ctrl-C while they load is the command's to handle, not a traceback.
+_LAZY = {"load": ("gltf", "read"), "save": ("gltf", "write"), "mix": ("pipeline", "mix"),
+         "Result": ("pipeline", "Result"), "Recipe": ("recipe", "Recipe"), "RecipeError": ("recipe", "RecipeError"),
+         "load_recipe": ("recipe", "load_recipe"),
+         **{n: ("model", n) for n in ("Clip", "Materials", "Mesh", "Model", "Skeleton", "Skin", "Track")}}
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        import importlib
+        module, attr = _LAZY[name]
+        value = getattr(importlib.import_module(f".{module}", __name__), attr)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'skinmixer' has no attribute {name!r}")
+
 
 __all__ = ["mix", "Result", "Recipe", "RecipeError", "load_recipe", "load", "save", "Model", "Mesh", "Skeleton",
            "Skin", "Clip", "Track", "Materials", "SkinmixerError", "GltfError", "__version__"]

@@ -10,7 +10,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 from . import __version__
@@ -41,6 +41,10 @@ def recipe_key(path: Path) -> str:
     for spec in load_recipe(path).models.values():
         h.update(Path(spec.path).read_bytes())
     return h.hexdigest()
+
+
+def _rel(path, out: Path) -> str:
+    return Path(os.path.relpath(Path(path).resolve(), out.resolve())).as_posix()
 
 
 def _build_one(args) -> dict:
@@ -80,7 +84,7 @@ def build(items: list[str], out_dir, jobs: int = 1, force: bool = False, progres
     except ValueError:
         manifest = {}
     summary = {"built": [], "skipped": [], "failed": []}
-    todo, keys = [], {}
+    todo, keys, writers = [], {}, {}
     for path in find_recipes(items):
         try:
             key = recipe_key(path)
@@ -88,17 +92,28 @@ def build(items: list[str], out_dir, jobs: int = 1, force: bool = False, progres
         except (SkinmixerError, OSError) as e:
             summary["failed"].append({"recipe": str(path), "ok": False, "error": str(e), "kind": "input"})
             continue
-        entry = manifest.get(str(path), {})
+        if name in writers:
+            raise SkinmixerError(f"{writers[name]} and {path} both write {out / (name + '.glb')} (their recipes' "
+                                 "\"name\"); rename one")
+        writers[name] = path
+        # Manifest entries are relative to the output folder: a project moved with its
+        # output folder rebuilds nothing.
+        entry = manifest.get(_rel(path, out), {})
         if not force and entry.get("key") == key and (out / f"{name}.glb").exists():
             summary["skipped"].append({"recipe": str(path), "output": str(out / f"{name}.glb")})
             continue
         keys[str(path)] = key
         todo.append((str(path), str(out)))
+    results = []
     if jobs > 1 and len(todo) > 1:
         with ProcessPoolExecutor(max_workers=jobs) as pool:
-            results = list(pool.map(_build_one, todo))
+            for f in as_completed([pool.submit(_build_one, t) for t in todo]):
+                results.append(f.result())
+                if progress:
+                    progress(results[-1])
+        order = [t[0] for t in todo]
+        results.sort(key=lambda r: order.index(r["recipe"]))
     else:
-        results = []
         for t in todo:
             results.append(_build_one(t))
             if progress:
@@ -106,10 +121,10 @@ def build(items: list[str], out_dir, jobs: int = 1, force: bool = False, progres
     for r in results:
         if r["ok"]:
             summary["built"].append(r)
-            manifest[r["recipe"]] = {"key": keys[r["recipe"]], "output": r["output"]}
+            manifest[_rel(r["recipe"], out)] = {"key": keys[r["recipe"]], "output": _rel(r["output"], out)}
         else:
             summary["failed"].append(r)
-            manifest.pop(r["recipe"], None)
+            manifest.pop(_rel(r["recipe"], out), None)
     tmp = manifest_path.with_name(f".{MANIFEST}.tmp")
     tmp.write_text(json.dumps(manifest, indent=2, sort_keys=True))
     os.replace(tmp, manifest_path)

@@ -30,8 +30,13 @@ class _TextFormatter(logging.Formatter):
 
 
 class _JsonFormatter(logging.Formatter):
+    """One JSON object per line: ``level``, ``stage`` and ``seconds`` (null outside a
+    finished stage), ``message`` (plain text, no padding)."""
+
     def format(self, record):
-        return json.dumps({"level": record.levelname.lower(), "logger": record.name, "message": record.getMessage()})
+        return json.dumps({"level": record.levelname.lower(), "stage": getattr(record, "stage", None),
+                           "seconds": getattr(record, "seconds", None),
+                           "message": " ".join(record.getMessage().split())})   # the text's columns, unpadded
 
 
 def _configure_logging(quiet: bool, fmt: str):
@@ -95,6 +100,9 @@ def _cmd_mix(args) -> int:
 
     recipe = recipe_from_args(args)
     out = Path(args.output)
+    if out.suffix.lower() == ".gltf":
+        raise RecipeError("command line", "-o", f"{out}: skinmixer writes binary glTF (one self-contained .glb); "
+                          "name the output .glb")
     inputs = {Path(s.path).resolve() for s in recipe.models.values()}
     if out.resolve() in inputs:
         raise RecipeError("command line", "-o", f"{out} is one of the inputs; refusing to overwrite it")
@@ -108,8 +116,9 @@ def _cmd_mix(args) -> int:
             sys.stderr.write("\r" + " " * 60 + "\r")
         sys.stderr.flush()
     on_terminal = not args.quiet and args.log_format == "text" and sys.stderr.isatty()
-    result = mix(recipe, stage=lambda name, sec: log.info("%-10s %7.2f s", name, sec), preview=args.preview,
-                 progress=bar if on_terminal else None)
+    result = mix(recipe, stage=lambda name, sec: log.info("%-10s %7.2f s", name, sec,
+                                                          extra={"stage": name, "seconds": sec}),
+                 preview=args.preview, progress=bar if on_terminal else None)
     write(result.model, out)
     if args.report:
         rp = Path(args.report)
@@ -132,7 +141,8 @@ def _cmd_build(args) -> int:
     def progress(r):
         if r["ok"]:
             log.info("built %s -> %s (%.1f s)%s", r["recipe"], r["output"], r["seconds"],
-                     f", warnings: {', '.join(r['warnings'])}" if r["warnings"] else "")
+                     f", warnings: {', '.join(r['warnings'])}" if r["warnings"] else "",
+                     extra={"stage": "build", "seconds": r["seconds"]})
         else:
             log.error("failed %s: %s", r["recipe"], r["error"])
     summary = build(args.inputs, args.out_dir, args.jobs, args.force, progress)
@@ -205,11 +215,10 @@ def _render_options(args, model):
     """What ``render`` draws: the clip (None: the rest pose), the (width, height) in pixels and the
     joint of the weight heat map (-1: none); bad names and sizes raise SkinmixerError."""
     clip = None
+    if args.time is not None and not args.clip and not args.turntable:
+        raise SkinmixerError("--time needs --clip (the rest pose has no time)")
     if args.clip:
-        names = [c.name for c in model.clips]
-        if args.clip not in names:
-            raise SkinmixerError(f"{args.model}: no clip {args.clip!r} (clips: {', '.join(names) or 'none'})")
-        clip = model.clip(args.clip)
+        clip = model.clip(find_clip(args.clip, [c.name for c in model.clips], args.model))
     try:
         w, h = (int(x) for x in args.size.lower().split("x"))
         if not (16 <= w <= 8192 and 16 <= h <= 8192):
@@ -223,6 +232,27 @@ def _render_options(args, model):
             raise SkinmixerError(f"{args.model}: no joint {args.weights!r}{suggest(args.weights, model.skeleton.names)}")
         heat = model.skeleton.index(args.weights)
     return clip, (w, h), heat
+
+
+def find_clip(name: str, names: list[str], where) -> str:
+    """The clip ``name`` among ``names``, in either spelling (``fox.Run``, the output's, or
+    ``fox:Run``, a recipe's; a bare ``Run`` where one clip ends with it); else an error
+    suggesting the near names."""
+    from .recipe import suggest
+
+    for cand in (name, name.replace(":", ".", 1)):
+        if cand in names:
+            return cand
+    tails = [n for n in names if n.split(".", 1)[-1] == name]
+    if len(tails) == 1:
+        return tails[0]
+    # Near names among the full ones and among the clip names without their model prefix.
+    import difflib
+    bare = {n.split(".", 1)[-1]: n for n in names}
+    close = (difflib.get_close_matches(name, names, n=3, cutoff=0.5)
+             or [bare[b] for b in difflib.get_close_matches(name.split(".")[-1].split(":")[-1], list(bare), 3, 0.5)])
+    hint = f"; did you mean {', '.join(repr(c) for c in close)}?" if close else suggest(name, names)
+    raise SkinmixerError(f"{where}: no clip {name!r}{hint} (clips: {', '.join(names) or 'none'})")
 
 
 def _renderer(model, size, mode: str):
@@ -364,19 +394,24 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help(sys.stderr)
         return 2
     _configure_logging(args.quiet, args.log_format)
+    log = logging.getLogger("skinmixer")
     try:
         return args.run(args)
     except SkinmixerError as e:
-        print(f"skinmixer: error: {e}", file=sys.stderr)
+        log.error("%s", e)
         return 2
     except KeyboardInterrupt:
-        print("skinmixer: interrupted", file=sys.stderr)
+        log.error("interrupted")
         return 130
+    except BrokenPipeError:
+        # The reader went away (`skinmixer info X | head`): end quietly, as SIGPIPE would.
+        import os
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
     except Exception as e:   # an internal failure: still one line unless --debug
         if args.debug:
             raise
-        print(f"skinmixer: internal error: {e.__class__.__name__}: {e} (rerun with --debug for details)",
-              file=sys.stderr)
+        log.error("internal error: %s: %s (rerun with --debug for details)", e.__class__.__name__, e)
         return 1
 
 

@@ -47,7 +47,8 @@ def model_info(model: Model) -> dict:
     dict with ``joints`` (name, parent, depth, vertices weighted), ``clips`` (name,
     start, duration, keyframes, channels), ``mesh`` (vertices, triangles, components,
     open boundary loops, materials, UV / colour sets, morph targets), ``bbox`` (min,
-    max, size of the rest pose) and ``up_axis_guess``.
+    max, size of the rest pose), ``up_axis_guess`` and the ``height`` along it, in ``units``
+    (glTF's metres: a character 85 units tall is 85 m tall in an engine).
     """
     sk, mesh, skin = model.skeleton, model.mesh, model.skin
     weighted = np.bincount(skin.joints[skin.weights > 0], minlength=sk.n_joints)
@@ -87,6 +88,8 @@ def model_info(model: Model) -> dict:
         "bbox": {"min": lo.tolist(), "max": hi.tolist(), "size": (hi - lo).tolist(),
                  "diagonal": float(np.linalg.norm(hi - lo))},
         "up_axis_guess": up_axis_guess(rest),
+        "height": float((hi - lo)[AXES.index(up_axis_guess(rest)[1])]),
+        "units": "m",
     }
 
 
@@ -95,7 +98,7 @@ def format_info(info: dict) -> str:
     lines = [f"{info['name']}: {len(info['joints'])} joints, {len(info['clips'])} clips, "
              f"{info['mesh']['vertices']} vertices, {info['mesh']['triangles']} triangles"]
     lines.append("joints (name, vertices weighted):")
-    for j in info["joints"]:
+    for j in _tree_order(info["joints"]):
         lines.append(f"  {'  ' * j['depth']}{j['name']}  ({j['vertices']})")
     lines.append("clips:")
     for c in info["clips"]:
@@ -113,5 +116,20 @@ def format_info(info: dict) -> str:
     b = info["bbox"]
     fmt = lambda v: "(" + ", ".join(f"{x:.4g}" for x in v) + ")"
     lines.append(f"bbox: min {fmt(b['min'])} max {fmt(b['max'])} size {fmt(b['size'])}")
-    lines.append(f"up axis (guess): {info['up_axis_guess']}")
+    lines.append(f"up axis (guess): {info['up_axis_guess']}; height {info['height']:.4g} {info['units']} "
+                 "(glTF lengths are metres)")
     return "\n".join(lines)
+
+
+def _tree_order(joints: list[dict]) -> list[dict]:
+    """The joints depth first, children in file order under their parent (storage order
+    can list a child of one leg after the other leg)."""
+    kids: dict[str | None, list[dict]] = {}
+    for j in joints:
+        kids.setdefault(j["parent"], []).append(j)
+    out, stack = [], list(reversed(kids.get(None, [])))
+    while stack:
+        j = stack.pop()
+        out.append(j)
+        stack.extend(reversed(kids.get(j["name"], [])))
+    return out

@@ -18,7 +18,7 @@ from .gltf import read
 from .model import Mesh, Model
 from .placement import apart_grafts
 from .plan import Plan, make_plan
-from .recipe import Recipe, RecipeError, load_recipe, parse_recipe
+from .recipe import Recipe, RecipeError, load_recipe, parse_recipe, suggest
 from .report import build_report
 from .transfer import transfer
 
@@ -57,7 +57,9 @@ def load_models(rec: Recipe) -> dict[str, Model]:
 def plan_recipe(recipe) -> Plan:
     """The plan of a recipe (a Recipe, a dict or a path): its models read, then planned."""
     rec = _as_recipe(recipe)
-    return make_plan(rec, load_models(rec))
+    raw = load_models(rec)
+    _check_animations(rec, raw)          # what mix would refuse, plan refuses too
+    return make_plan(rec, raw)
 
 
 def _check_animations(rec: Recipe, models: dict):
@@ -65,7 +67,8 @@ def _check_animations(rec: Recipe, models: dict):
         for k, (m, c) in enumerate(rec.animations):
             names = [x.name for x in models[m].clips]
             if c not in names:
-                raise rec.error(f"animations[{k}]", f"{m} has no clip {c!r} (clips: {', '.join(names) or 'none'})")
+                raise rec.error(f"animations[{k}]", f"{m} has no clip {c!r}{suggest(c, names)} "
+                                                    f"(clips: {', '.join(names) or 'none'})")
 
 
 def _join_apart_grafts(rec: Recipe, raw: dict, plan, surf, progress):

@@ -84,14 +84,18 @@ class Recipe:
         return RecipeError(self.origin, field_, message)
 
 
-def _joint_ref(rec: str, text, where: str, models) -> JointRef:
+def _joint_ref(rec: str, text, where: str, models, kind: str = "joint") -> JointRef:
+    """``model:name`` (a joint, or a clip with ``kind="clip"``, which also takes the output's
+    spelling ``model.clip``)."""
+    if kind == "clip" and isinstance(text, str) and ":" not in text and text.split(".", 1)[0] in models:
+        text = text.replace(".", ":", 1)
     if not isinstance(text, str) or text.count(":") < 1:
-        raise RecipeError(rec, where, f"{json.dumps(text)} must look like \"model:joint\"")
+        raise RecipeError(rec, where, f"{json.dumps(text)} must look like \"model:{kind}\"")
     model, joint = text.split(":", 1)
     if model not in models:
         raise RecipeError(rec, where, f"unknown model {model!r} (models: {', '.join(models)})")
     if not joint:
-        raise RecipeError(rec, where, "the joint name is empty")
+        raise RecipeError(rec, where, f"the {kind} name is empty")
     return JointRef(model, joint)
 
 
@@ -130,7 +134,7 @@ def parse_recipe(data, base: Path, origin: str = "<recipe>") -> Recipe:
     elif isinstance(anims, list):
         animations = []
         for k, item in enumerate(anims):
-            ref = _joint_ref(origin, item, f"animations[{k}]", models)
+            ref = _joint_ref(origin, item, f"animations[{k}]", models, "clip")
             animations.append((ref.model, ref.joint))
     else:
         raise RecipeError(origin, "animations", "must be \"all\", \"none\" or a list of \"model:clip\"")

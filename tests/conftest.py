@@ -123,16 +123,45 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(m)
 
 
+# CI sets SKINMIXER_STRICT_TOOLS=1: there, a test that would skip for a missing external tool
+# (the validator, Blender, headless OpenGL, Xvfb) fails instead, so nothing is silently skipped.
+STRICT_TOOLS = os.environ.get("SKINMIXER_STRICT_TOOLS") == "1"
+
+
+def tool_missing(reason: str):
+    """Skip for a missing external tool, with the reason (fail in strict mode)."""
+    if STRICT_TOOLS:
+        pytest.fail(f"required tool missing (SKINMIXER_STRICT_TOOLS=1): {reason}")
+    pytest.skip(reason)
+
+
+@functools.lru_cache(maxsize=None)
+def _install_validator() -> str:
+    """``npm ci`` in tools/validator, once per session where npm is there; '' when it worked,
+    else why not."""
+    if (VALIDATOR / "node_modules" / "gltf-validator").exists():
+        return ""
+    if shutil.which("npm") is None:
+        return "npm not found: cannot install the Khronos glTF validator (tools/validator)"
+    r = subprocess.run(["npm", "ci", "--no-audit", "--no-fund", "--loglevel=error"], cwd=VALIDATOR,
+                       capture_output=True, text=True, timeout=600)
+    if r.returncode or not (VALIDATOR / "node_modules" / "gltf-validator").exists():
+        return f"`npm ci` in {VALIDATOR} failed (offline?): {(r.stderr or r.stdout).strip()[:200]}"
+    return ""
+
+
 def validate(*paths) -> list[dict]:
     """Khronos glTF-Validator reports (one dict per file).
 
-    Skips when Node.js is absent; fails when Node is there but the validator is not
-    installed (``npm ci`` in tools/validator), so CI cannot silently skip it.
+    Installs the validator on first use (``npm ci`` in tools/validator) where npm is there;
+    skips, saying why, where Node.js or the install is missing (fails under
+    SKINMIXER_STRICT_TOOLS=1, as in CI).
     """
     if shutil.which("node") is None:
-        pytest.skip("node not found: the Khronos glTF validator cannot run")
-    if not (VALIDATOR / "node_modules" / "gltf-validator").exists():
-        pytest.fail(f"gltf-validator is not installed: run `npm ci` in {VALIDATOR}")
+        tool_missing("node not found: the Khronos glTF validator cannot run")
+    why = _install_validator()
+    if why:
+        tool_missing(why)
     r = subprocess.run(["node", str(VALIDATOR / "validate.js"), "--json", *map(str, paths)],
                        capture_output=True, text=True, timeout=300)
     if r.returncode == 2:

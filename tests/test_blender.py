@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from conftest import asset
+from conftest import asset, tool_missing
 from skinmixer.gltf import read, write
 from skinmixer.skinning import pose
 
@@ -19,7 +19,7 @@ SCRIPT = Path(__file__).parent / "blender" / "inspect_glb.py"
 def _blender(glb, out, clip, time):
     exe = shutil.which("blender")
     if exe is None:
-        pytest.skip("blender not installed (apt-get install blender python3-numpy); .ci/run installs it")
+        tool_missing("blender not installed (apt-get install blender python3-numpy); .ci/run installs it")
     r = subprocess.run([exe, "-b", "--factory-startup", "--python-exit-code", "1", "--python", str(SCRIPT), "--",
                         str(glb), str(out), clip, str(time)], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
@@ -45,7 +45,7 @@ def _blender_many(jobs) -> dict:
     each otherwise): {glb: what inspect_glb.py wrote, or the error text of that job}."""
     exe = shutil.which("blender")
     if exe is None:
-        pytest.skip("blender not installed (apt-get install blender python3-numpy); .ci/run installs it")
+        tool_missing("blender not installed (apt-get install blender python3-numpy); .ci/run installs it")
     args = [(str(glb), str(out), clip, str(time)) for glb, out, clip, time in jobs]
     code = _MANY.replace("SCRIPT", repr(str(SCRIPT)))
     r = subprocess.run([exe, "-b", "--factory-startup", "--python-exit-code", "1", "--python-expr", code, "--",

@@ -61,3 +61,57 @@ def test_build_of_a_small_recipe_then_skipped_then_rebuilt(tmp_path, capsys):
     assert main(["--quiet", "build", str(src), "--out-dir", str(out)]) == 0
     third = json.loads(capsys.readouterr().out)
     assert len(third["built"]) == 1 and third["skipped"] == []
+
+
+def _dolphin_recipe(name="winged_dolphin"):
+    return {"name": name,
+            "models": {"fish": {"path": "dolphin.glb"}, "bird": {"path": "bird.glb"}},
+            "actions": [{"op": "attach", "target": "fish:body", "source": "bird:wing_01.l"}], "animations": "none"}
+
+
+def test_two_recipes_writing_one_output_are_refused(tmp_path, capsys):
+    import shutil
+    src = tmp_path / "recipes"
+    for sub in ("a", "b"):
+        (src / sub).mkdir(parents=True)
+        for f in ("dolphin.glb", "bird.glb"):
+            shutil.copy(SAMPLES / f, src / sub / f)
+        (src / sub / "w.mix.json").write_text(json.dumps(_dolphin_recipe()))
+    assert main(["build", str(src), "--out-dir", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert "both write" in err and "a/w.mix.json" in err and "b/w.mix.json" in err and len(err.splitlines()) == 1
+    assert not (tmp_path / "out" / "winged_dolphin.glb").exists()
+
+
+def test_a_moved_project_rebuilds_nothing(tmp_path, capsys):
+    """The manifest names recipes and outputs relative to the output folder."""
+    import shutil
+    proj = tmp_path / "proj"
+    (proj / "recipes").mkdir(parents=True)
+    for f in ("dolphin.glb", "bird.glb"):
+        shutil.copy(SAMPLES / f, proj / "recipes" / f)
+    (proj / "recipes" / "w.mix.json").write_text(json.dumps(_dolphin_recipe()))
+    assert main(["--quiet", "build", str(proj / "recipes"), "--out-dir", str(proj / "out")]) == 0
+    assert len(json.loads(capsys.readouterr().out)["built"]) == 1
+    manifest = json.loads((proj / "out" / ".skinmixer-build.json").read_text())
+    assert list(manifest) == ["../recipes/w.mix.json"] and manifest["../recipes/w.mix.json"]["output"] == "winged_dolphin.glb"
+    moved = tmp_path / "elsewhere"
+    shutil.move(str(proj), str(moved))
+    assert main(["--quiet", "build", str(moved / "recipes"), "--out-dir", str(moved / "out")]) == 0
+    again = json.loads(capsys.readouterr().out)
+    assert again["built"] == [] and len(again["skipped"]) == 1
+
+
+@pytest.mark.slow
+def test_parallel_build_reports_each_recipe_as_it_finishes(tmp_path, capsys):
+    import shutil
+    src = tmp_path / "recipes"
+    src.mkdir()
+    for f in ("dolphin.glb", "bird.glb"):
+        shutil.copy(SAMPLES / f, src / f)
+    for k in range(2):
+        (src / f"w{k}.mix.json").write_text(json.dumps(_dolphin_recipe(f"w{k}")))
+    assert main(["--log-format", "json", "build", str(src), "--out-dir", str(tmp_path / "out"), "--jobs", "2"]) == 0
+    lines = [json.loads(x) for x in capsys.readouterr().err.splitlines()]
+    built = [x for x in lines if x["stage"] == "build"]
+    assert len(built) == 2 and all(x["message"].startswith("built ") for x in built)

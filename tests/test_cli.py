@@ -58,3 +58,96 @@ def test_info_on_every_asset(any_asset, capsys):
     d = json.loads(capsys.readouterr().out)
     assert d["mesh"]["triangles"] > 0 and d["bbox"]["diagonal"] > 0
     assert d["up_axis_guess"] == "+Y"      # every asset here is Y-up
+
+
+def test_info_tree_follows_the_parents(capsys):
+    """cesium_man stores leg_joint_L_2 after leg_joint_R_1: the text tree still puts every
+    joint under its parent, as --json's parents say."""
+    assert main(["--quiet", "info", "--json", str(asset("cesium_man"))]) == 0
+    parents = {j["name"]: j["parent"] for j in json.loads(capsys.readouterr().out)["joints"]}
+    assert main(["--quiet", "info", str(asset("cesium_man"))]) == 0
+    text = capsys.readouterr().out
+    lines = text.split("joints (name, vertices weighted):\n")[1].split("clips:")[0].splitlines()
+    stack = []                                    # (indent, name) of the open ancestors
+    for line in lines:
+        indent = len(line) - len(line.lstrip())
+        name = line.split()[0]
+        while stack and stack[-1][0] >= indent:
+            stack.pop()
+        assert (stack[-1][1] if stack else None) == parents[name], line
+        stack.append((indent, name))
+    assert len(lines) == len(parents)
+    assert "height" in text and "m (glTF lengths are metres)" in text
+
+
+def test_a_closed_pipe_ends_quietly():
+    """`skinmixer info X | head -1`: no BrokenPipeError, the conventional SIGPIPE status."""
+    p = subprocess.Popen([sys.executable, "-m", "skinmixer", "info", str(asset("fox"))], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE)
+    p.stdout.readline()
+    p.stdout.close()
+    err = p.stderr.read().decode()
+    p.wait(timeout=60)
+    assert "Error" not in err and "Traceback" not in err, err
+    assert p.returncode in (0, 141), (p.returncode, err)
+
+
+def test_the_command_line_starts_without_the_heavy_modules():
+    """A Ctrl-C while numpy / scipy / libigl load lands in the command's handler (exit 130,
+    one line), not in a bare import traceback: the package imports them on first use."""
+    code = "import sys, skinmixer.cli; print(sorted(m for m in ('numpy', 'scipy', 'igl') if m in sys.modules))"
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.stdout.strip() == "[]", r.stdout
+    import skinmixer
+    assert skinmixer.mix.__name__ == "mix" and skinmixer.Model.__name__ == "Model"
+
+
+def test_json_logs_carry_level_stage_seconds_message_for_every_line(tmp_path, capsys):
+    from conftest import ROOT
+    out = tmp_path / "t.glb"
+    rc = main(["--log-format", "json", "mix", str(ROOT / "sample_assets" / "centaur.mix.json"), "-o", str(out),
+               "--preview"])
+    assert rc == 0
+    lines = [json.loads(x) for x in capsys.readouterr().err.splitlines()]
+    assert lines and all(set(x) == {"level", "stage", "seconds", "message"} for x in lines)
+    stages = [x for x in lines if x["stage"]]
+    assert {"load", "plan", "surface"} <= {x["stage"] for x in stages}
+    assert all(isinstance(x["seconds"], float) and x["message"].startswith(x["stage"]) for x in stages)
+    assert main(["--log-format", "json", "info", str(tmp_path / "missing.glb")]) == 2
+    err = [json.loads(x) for x in capsys.readouterr().err.splitlines()]
+    assert len(err) == 1 and err[0]["level"] == "error" and "missing.glb" in err[0]["message"]
+
+
+def test_mix_refuses_a_gltf_output(tmp_path, capsys):
+    from conftest import ROOT
+    out = tmp_path / "t.gltf"
+    assert main(["mix", str(ROOT / "sample_assets" / "centaur.mix.json"), "-o", str(out)]) == 2
+    assert "name the output .glb" in capsys.readouterr().err and not out.exists()
+
+
+def test_render_time_needs_a_clip_and_clip_names_take_both_spellings(tmp_path, capsys):
+    from skinmixer.cli import find_clip
+    from skinmixer.errors import SkinmixerError
+    names = ["fox.Run", "fox.Walk", "human.run_root.001"]
+    assert find_clip("fox.Run", names, "m") == find_clip("fox:Run", names, "m") == find_clip("Run", names, "m")
+    try:
+        find_clip("Rnu", names, "m")
+    except SkinmixerError as e:
+        assert "did you mean 'fox.Run'" in str(e)
+    else:
+        raise AssertionError("no error")
+    assert main(["render", str(asset("fox")), "-o", str(tmp_path / "x.png"), "--time", "0.5"]) == 2
+    assert "--time needs --clip" in capsys.readouterr().err
+
+
+def test_plan_refuses_the_clips_mix_refuses(tmp_path, capsys):
+    from conftest import ROOT
+    rec = json.loads((ROOT / "sample_assets" / "centaur.mix.json").read_text())
+    for m in rec["models"].values():
+        m["path"] = str(ROOT / "sample_assets" / m["path"])
+    first = next(iter(rec["models"]))
+    for bad, msg in (([f"{first}:no_such_clip"], "has no clip 'no_such_clip'"), ([first], 'must look like "model:clip"')):
+        p = tmp_path / "r.mix.json"
+        p.write_text(json.dumps(dict(rec, animations=bad)))
+        assert main(["plan", str(p)]) == 2
+        assert msg in capsys.readouterr().err

@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from conftest import ROOT, assert_valid
+from conftest import ROOT, assert_valid, tool_missing
 from skinmixer.gltf import read
 from skinmixer.info import model_info
 from skinmixer.samples import RECIPES, generate
@@ -102,7 +102,7 @@ def test_contact_sheet_renders(tmp_path):
     try:
         contact_sheet([read(SAMPLES / "humanoid.glb")], tmp_path / "s.png", tile=128)
     except Exception as e:     # no EGL on this machine
-        pytest.skip(f"headless OpenGL unavailable: {e}")
+        tool_missing(f"headless OpenGL unavailable: {e}")
     img = np.asarray(Image.open(tmp_path / "s.png").convert("RGB")).astype(int)
     background = np.array([237, 240, 245])
     drawn = (np.abs(img - background).sum(axis=2) > 30).mean()

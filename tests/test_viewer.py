@@ -10,6 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import tool_missing
+
 ROOT = Path(__file__).resolve().parents[1]
 GOLDENS = ROOT / "tests" / "goldens"
 SAMPLES = ROOT / "sample_assets"
@@ -22,7 +24,7 @@ def _ctx():
     try:
         return headless()
     except RuntimeError as e:
-        pytest.skip(str(e))
+        tool_missing(str(e))
 
 
 @pytest.fixture(scope="module")
@@ -171,7 +173,7 @@ def test_view_window_under_xvfb(tmp_path):
     import shutil
     import subprocess
     if shutil.which("Xvfb") is None:
-        pytest.skip("Xvfb not installed (apt-get install xvfb); .ci/run installs it")
+        tool_missing("Xvfb not installed (apt-get install xvfb); .ci/run installs it")
     pytest.importorskip("glfw")
     # Xvfb picks a free display and writes its number to the pipe once it accepts clients.
     ready, w = os.pipe()
@@ -232,7 +234,7 @@ def test_render_turntable_and_weights(tmp_path):
 def test_osmesa_fallback_matches_egl(ctx):
     import ctypes.util
     if ctypes.util.find_library("OSMesa") is None:
-        pytest.skip("libOSMesa not installed (apt-get install libosmesa6); .ci/run installs it")
+        tool_missing("libOSMesa not installed (apt-get install libosmesa6); .ci/run installs it")
     from skinmixer_viewer import Renderer
     from skinmixer_viewer.context import _osmesa
     m = _read("humanoid")
