@@ -80,13 +80,27 @@ def _add_recipe_arguments(p):
     p.add_argument("--detach", action="append", default=[], metavar="M:J", help="inline: keep only a subtree")
     p.add_argument("--include-parent", action="store_true", help="inline: fuse the source's parent instead")
     p.add_argument("--scale", action="append", default=[], metavar="M=S|auto", help="inline: scale a model")
+    p.add_argument("--save-recipe", metavar="R.mix.json", help="also write the recipe (the inline form as a file)")
+
+
+def _save_recipe(args, recipe):
+    """``--save-recipe``: the recipe's JSON, written atomically."""
+    if args.save_recipe:
+        from pathlib import Path
+        out = Path(args.save_recipe)
+        tmp = out.with_name(f".{out.name}.tmp")
+        tmp.write_text(json.dumps(recipe.data, indent=2) + "\n")
+        tmp.replace(out)
+        logging.getLogger("skinmixer").info("wrote %s", out)
 
 
 def _cmd_plan(args) -> int:
     from .pipeline import plan_recipe
     from .plan import format_plan, plan_json
 
-    plan = plan_recipe(recipe_from_args(args))
+    recipe = recipe_from_args(args)
+    _save_recipe(args, recipe)
+    plan = plan_recipe(recipe)
     print(json.dumps(plan_json(plan), indent=2) if args.json else format_plan(plan))
     return 0
 
@@ -99,6 +113,7 @@ def _cmd_mix(args) -> int:
     from .recipe import RecipeError
 
     recipe = recipe_from_args(args)
+    _save_recipe(args, recipe)
     out = Path(args.output)
     if out.suffix.lower() == ".gltf":
         raise RecipeError("command line", "-o", f"{out}: skinmixer writes binary glTF (one self-contained .glb); "

@@ -12,6 +12,8 @@ from __future__ import annotations
 import difflib
 import json
 import math
+import os
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -79,6 +81,7 @@ class Recipe:
     completion: Completion = field(default_factory=Completion)
     fusion: FusionParams = field(default_factory=FusionParams)
     bone_map: BoneMapOptions = field(default_factory=BoneMapOptions)
+    data: dict | None = field(default=None, repr=False, compare=False)   # the JSON it was parsed from
 
     def error(self, field_: str, message: str) -> RecipeError:
         return RecipeError(self.origin, field_, message)
@@ -143,7 +146,7 @@ def parse_recipe(data, base: Path, origin: str = "<recipe>") -> Recipe:
         raise RecipeError(origin, "name", "must be a non-empty string")
     opts = {key: _options(origin, cls, data.get(key, {}), key)
             for key, cls in (("completion", Completion), ("fusion", FusionParams), ("bone_map", BoneMapOptions))}
-    rec = Recipe(name, models, actions, animations, origin, **opts)
+    rec = Recipe(name, models, actions, animations, origin, **opts, data=json.loads(json.dumps(data)))
     _check_graph(rec)
     return rec
 
@@ -163,6 +166,12 @@ def _model_spec(origin: str, name: str, spec, base: Path) -> ModelSpec:
     path = spec.get("path")
     if not isinstance(path, str) or not path:
         raise RecipeError(origin, f"{where}.path", "is required (a glb / gltf file)")
+    # "$SKINMIXER_ASSETS/fox.glb": shared recipes name asset folders by environment variable.
+    expanded = os.path.expandvars(path)
+    unset = re.search(r"\$\{?([A-Za-z_][A-Za-z0-9_]*)", expanded)
+    if unset:
+        raise RecipeError(origin, f"{where}.path", f"${unset.group(1)} is not set (it names the folder of {path!r})")
+    path = expanded
     scale = spec.get("scale", 1.0)
     if not (scale == "auto" or (_number(scale) and scale > 0)):
         raise RecipeError(origin, f"{where}.scale", f"{json.dumps(scale)} must be a positive number or \"auto\"")

@@ -140,9 +140,13 @@ def test_fusion_and_bone_map_options_are_parsed_and_checked():
         assert "\n" not in str(e.value)
 
 
-def test_every_option_is_documented_in_the_readme():
+def test_every_option_and_key_is_documented():
     from skinmixer.options import BoneMapOptions, Completion, FusionParams, options_reference
-    readme = (ROOT / "README.md").read_text()
+    doc = (ROOT / "docs" / "recipes.md").read_text()
     for cls in (FusionParams, BoneMapOptions, Completion):
         for name, default, _ in options_reference(cls):
-            assert f"`{name}`" in readme, f"README's recipe reference lacks {cls.__name__}.{name}"
+            assert f"`{name}`" in doc, f"docs/recipes.md lacks {cls.__name__}.{name}"
+    for key in ("name", "models", "actions", "animations", "path", "scale", "pose", "offset", "contact",
+                "include_parent", "blend", "replace", "attach", "remove", "detach"):
+        assert f"`{key}`" in doc, key
+    assert "docs/recipes.md" in (ROOT / "README.md").read_text()
