@@ -67,18 +67,22 @@ class _Candidates:
     def __init__(self, plan: Plan, name: str, fps: int):
         m = plan.models[name]
         target, conf = plan.bone_maps[name]
-        self.local, self.mapped, self.loop = [], [], []
+        self.local, self.mapped, self.loop, shifts = [], [], [], []
         for c in m.clips:
-            loc = _rotations(m, c, frame_times(c, fps))
+            times = frame_times(c, fps)
+            loc = _rotations(m, c, times)
             g, self.weight = _mapped_globals(loc, target, conf, plan.skeleton)
             self.local.append(loc)
             self.mapped.append(g)
             self.loop.append(_loops(loc))
+            shifts.append(_shifts(m, c, times))
         if not m.clips:     # a model without clips offers its rest pose
             loc = np.tile([0.0, 0, 0, 1], (1, m.skeleton.n_joints, 1))
             g, self.weight = _mapped_globals(loc, target, conf, plan.skeleton)
             self.local, self.mapped, self.loop = [loc], [g], [False]
+            shifts = [np.zeros((1, m.skeleton.n_joints, 3))]
         self.all_local = np.concatenate(self.local)
+        self.all_shift = np.concatenate(shifts)      # (N, J, 3) translation keys off the rest, world-aligned
         # Frame order inside each candidate clip: where a path that follows its clip goes next.
         self.next = np.concatenate([_window_index(len(c), lp)[:, 3] + s for c, lp, s in
                                     zip(self.local, self.loop, np.cumsum([0] + [len(c) for c in self.local])[:-1])])
@@ -94,6 +98,17 @@ class _Candidates:
                     cont.append(c)
                 out.append((t, np.array(cont)))
         return out
+
+
+def _crossfade_shift(frames: np.ndarray, path: np.ndarray, jumps) -> np.ndarray:
+    """(T, 3) translation offsets along ``path``, each jump blended linearly like the rotations."""
+    d = frames[path].copy()
+    for t, cont in jumps:
+        n = min(len(cont), len(path) - t)
+        for i in range(n):
+            u = (i + 1) / (len(cont) + 1)
+            d[t + i] = (1 - u) * frames[cont[i]] + u * d[t + i]
+    return d
 
 
 def _crossfade(frames: np.ndarray, path: np.ndarray, jumps) -> np.ndarray:
@@ -162,7 +177,8 @@ def transfer_clip(plan: Plan, model_name: str, clip: Clip, fps: int = FPS, candi
 
 
 def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps) -> list[Track]:
-    """Rotation tracks of the joints no input of this clip drives, from chosen keyframes."""
+    """Rotation tracks (and translation tracks where the source keys translations) of the
+    joints no input of this clip drives, from chosen keyframes."""
     sk_r = plan.skeleton
     src = plan.models[model_name]
     by_model: dict[str, list[tuple[int, int]]] = {}
@@ -186,6 +202,7 @@ def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps) ->
         path, _ = choose_keyframes(target_g, _loops(local_i), cand.mapped, cand.loop, w_i * cand.weight,
                                    window=opt.window, jump_cost=opt.jump_cost)
         follow = cand.follow_path(path, opt.crossfade)
+        scale = max(1.0, float(np.abs(sk_r.translations).max()))
         for k, jm in joints:
             rw = _crossfade(cand.all_local[:, jm], path, follow)
             p = sk_r.parents[k]
@@ -193,6 +210,13 @@ def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps) ->
             rp = matrix_to_quat(_rot_part(B[p])) if p >= 0 else np.array([0.0, 0, 0, 1])
             r = quat_mul(np.broadcast_to(rp * [-1, -1, -1, 1], rw.shape), quat_mul(rw, np.broadcast_to(rk, rw.shape)))
             out.append(Track(k, "rotation", times.copy(), _smooth(quat_normalize(r))))
+            # A translation-keyed (IK-style) joint - a foot target off the root, a hip bob - takes
+            # its keyframe's offset too, or limbs stretch between a moved knee and a foot at rest.
+            d = cand.all_shift[:, jm]
+            if np.abs(d).max() > 1e-7 * scale:
+                d = _smooth_linear(_crossfade_shift(d, path, follow))
+                to_parent = _rot_part(B[p]).T if p >= 0 else np.eye(3)
+                out.append(Track(k, "translation", times.copy(), sk_r.translations[k] + d @ to_parent.T))
     return out
 
 
@@ -236,6 +260,30 @@ def _rotations(model, clip, times):
     for j in range(sk.n_joints):
         out[:, j] = world_aligned_rotation(model, j, R[:, j])
     return out
+
+
+def _shifts(model, clip, times) -> np.ndarray:
+    """(F, J, 3) each joint's keyed translation minus its rest translation, in world-aligned
+    axes (the parent's bind rotation applied): what a translation key moves, in a frame the
+    output joint shares."""
+    sk = model.skeleton
+    T, _, _ = local_poses(sk, clip, times)
+    d = T - sk.translations[None]
+    out = np.zeros_like(d)
+    for j in range(sk.n_joints):
+        p = sk.parents[j]
+        out[:, j] = d[:, j] @ (_rot_part(sk.bind_matrices[p]).T if p >= 0 else np.eye(3))
+    return out
+
+
+def _smooth_linear(x: np.ndarray, passes: int = 2) -> np.ndarray:
+    """The temporal smoothing of :func:`_smooth` for (T, 3) vectors."""
+    x = x.copy()
+    for _ in range(passes):
+        if len(x) < 3:
+            break
+        x[1:-1] = 0.25 * x[:-2] + 0.5 * x[1:-1] + 0.25 * x[2:]
+    return x
 
 
 def _mapped_globals(local: np.ndarray, target: np.ndarray, conf: np.ndarray, sk_r) -> tuple[np.ndarray, np.ndarray]:
@@ -303,9 +351,12 @@ def choose_keyframes(target_g: np.ndarray, target_loop: bool, cand_g: list[np.nd
         scores += wgt * S[tw[:, k]][:, cw[:, k]]
     scores /= 1.0 + 2 * sum(window)
     # Viterbi: following the candidate's own next frame is free, any other move costs jump_cost.
+    # The last frame of a clip that does not loop has no next frame: holding it is a jump
+    # like any other, or a completed part parks there for the rest of the clip (issue 15).
     nxt = cw[:, 3]
     prev_of = -np.ones(len(C), dtype=np.int64)
-    prev_of[nxt] = np.arange(len(C))
+    moves = nxt != np.arange(len(C))
+    prev_of[nxt[moves]] = np.arange(len(C))[moves]
     value = scores[0].copy()
     back = np.zeros((T, len(C)), dtype=np.int64)
     for t in range(1, T):

@@ -236,6 +236,14 @@ def _output_skeleton(rec: Recipe, models: dict[str, Model], kept: dict, order: l
         stack.extend(reversed([c for c in children if (c[0], c[1]) not in donor_nodes]))
     J = len(names)
     par = np.array(parents, dtype=np.int64)
+    # A replace's fused joint is driven by the donor: it pivots where the donor's joint is,
+    # which an offset or an automatic contact has moved off the target (else the part would
+    # turn about the wrong point in its own clips).
+    for a in rec.actions:
+        if a.op == "replace":
+            k = out_of[a.target.model][models[a.target.model].skeleton.index(a.target.joint)]
+            binds[k] = binds[k].copy()
+            binds[k][:3, 3] = models[a.source.model].skeleton.bind_matrices[_fusion_node(models[a.source.model].skeleton, a), :3, 3]
     # Each output joint takes its source's bind frame: a pure translation for the usual
     # rotation-free joint, the source's own frame for a squash-and-stretch one (normalize),
     # so that every copied clip stays exact. Rest = bind.

@@ -10,6 +10,7 @@ import numpy as np
 
 from . import __version__
 from .metrics import far_field_error, jitter_ratio, junction_faces, model_mesh_metrics, seam_band, weight_metrics
+from .metrics.animation import frozen_fraction, mesh_stretch
 from .metrics.guards import animation_warnings, contact_warnings, mesh_warnings, scale_warnings
 from .metrics.mesh import face_provenance
 from .model import Model
@@ -54,6 +55,11 @@ def animation_section(plan, surf, model: Model, provenance=None) -> list[dict]:
         faces = np.nonzero(fm == mi)[0]
         verts, first = np.unique(model.mesh.triangles[faces].ravel(), return_index=True)
         src_verts = src.mesh.triangles[fs[faces]].ravel()[first]
+        # A vertex whose artist weights reach a joint the mix removed (kept beside the seam
+        # band) had that weight remapped: it cannot move as in its source, and is left out.
+        sw, sj = src.skin.weights[src_verts], src.skin.joints[src_verts]
+        whole = ((sw <= 0) | plan.kept[src_name][sj]).all(axis=1)
+        verts, src_verts = verts[whole], src_verts[whole]
         source_joint = -np.ones(plan.skeleton.n_joints, dtype=np.int64)
         for k, origins in enumerate(plan.origins):
             mine = [o for o in origins if o.model == src_name]
@@ -63,7 +69,9 @@ def animation_section(plan, surf, model: Model, provenance=None) -> list[dict]:
         out.append({"name": clip.name, "source": src_name, "frames": int(len(times)),
                     "far_field_error": far_field_error(model, clip, src, src.clip(clip_name), source_joint, verts,
                                                        src_verts, diag),
-                    "jitter_ratio": jitter_ratio(plan, model, clip, source_joint >= 0, diag, cache)})
+                    "jitter_ratio": jitter_ratio(plan, model, clip, source_joint >= 0, diag, cache),
+                    "mesh_stretch": mesh_stretch(model, clip),
+                    "frozen_fraction": frozen_fraction(model, clip, np.nonzero(source_joint < 0)[0])})
     return out
 
 

@@ -158,3 +158,56 @@ def test_recipe_completion_options_reach_the_clips():
     j_default = np.mean([a["jitter_ratio"] for a in r.report["animations"]])
     j_argmax = np.mean([a["jitter_ratio"] for a in argmax.report["animations"]])
     assert j_argmax > j_default
+
+
+def _z(theta):
+    """(n, 1, 4) quaternions turning about z by each angle (radians)."""
+    t = np.asarray(theta, dtype=float)
+    return np.stack([np.zeros_like(t), np.zeros_like(t), np.sin(t / 2), np.cos(t / 2)], axis=-1)[:, None]
+
+
+def test_the_last_frame_of_a_clip_is_no_free_parking():
+    """Issue 15: a non-looping candidate ending on the best pose used to be held for ever
+    (its next frame was itself, so holding cost nothing); now holding costs a jump, and a
+    looping candidate almost as good is followed instead."""
+    from skinmixer.animation import choose_keyframes
+    target = _z(np.zeros(30))
+    ending = _z([0.8, 0.6, 0.4, 0.2, 0.0])                       # does not loop, ends exactly on target
+    looping = _z(0.05 * np.sin(2 * np.pi * np.arange(10) / 10))   # loops, never quite on target
+    path, _ = choose_keyframes(target, True, [ending, looping], [False, True], np.ones(1), window=(0.0, 0.0),
+                               jump_cost=0.2)
+    held = max(len(run) for run in np.split(path, np.nonzero(np.diff(path))[0] + 1))
+    assert held <= 2, path
+    assert (path >= 5).mean() > 0.8, path                         # the looping clip plays
+
+
+@pytest.mark.slow
+def test_translation_keyed_joints_are_completed():
+    """cyberpunk_Character moves its feet (IK targets off the root) by translation keys: in
+    the platformer's clips its legs are completed, feet included, so the lower leg stays as
+    long as in its own clips (before: the feet stayed at rest and the boots became stilts)."""
+    from conftest import ASSETS, asset
+    from real_mixes import GAME_MIXES
+    from skinmixer.skinning import global_transforms
+    models, actions = GAME_MIXES["game_arm_swap"]
+    asset("quaternius/cyberpunk_Character")
+    clip = "plat:CharacterArmature|Run"
+    r = mix({"models": {k: dict(v, path=str(ASSETS / v["path"])) for k, v in models.items()}, "actions": actions,
+             "animations": [clip], "name": "t"})
+    out = r.model
+    foot, knee = out.skeleton.index("Foot.L"), out.skeleton.index("LowerLeg.L")
+    c = out.clips[0]
+    assert any(t.joint == foot and t.path == "translation" for t in c.tracks)
+    G = global_transforms(out.skeleton, *local_poses(out.skeleton, c, c.tracks[0].times))
+    span = np.linalg.norm(G[:, foot, :3, 3] - G[:, knee, :3, 3], axis=1)
+    cyber = r.plan.models["cyber"]
+    own = []
+    for cc in cyber.clips:
+        t = frame_times(cc)
+        Gs = global_transforms(cyber.skeleton, *local_poses(cyber.skeleton, cc, t))
+        own.append(np.linalg.norm(Gs[:, cyber.skeleton.index("Foot.L"), :3, 3]
+                                  - Gs[:, cyber.skeleton.index("LowerLeg.L"), :3, 3], axis=1))
+    own = np.concatenate(own)
+    assert span.max() <= 1.05 * own.max() and span.min() >= 0.95 * own.min(), (span.min(), span.max(), own.min(), own.max())
+    rep = r.report["animations"][0]
+    assert rep["far_field_error"] < 1e-5 and rep["mesh_stretch"] < 2.0 and rep["frozen_fraction"] < 0.5

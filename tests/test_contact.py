@@ -110,3 +110,18 @@ def test_the_cut_of_a_segmented_robot_is_beside_its_removed_pieces():
     removed = ~(presence(m, geometry) >= 0.5)[m.mesh.triangles].any(axis=1)
     d2, _, _ = igl.point_mesh_squared_distance(m.mesh.positions[cut], m.mesh.positions, m.mesh.triangles[removed])
     assert np.sqrt(d2.max()) <= mean_edge_length(m.mesh.positions, faces) + 1e-9
+
+
+def test_a_moved_replace_still_moves_exactly_in_its_own_clips():
+    """A replace's fused joint pivots where the donor's joint went (offset or contact): the
+    donor's part turns about its own joint in its own clips, so the far field stays exact
+    (it was the offset over the diagonal, 0.13 on a deer-taur moved by contact)."""
+    rec = json.loads((SAMPLES / "centaur.mix.json").read_text())
+    for spec in rec["models"].values():
+        spec["path"] = str(SAMPLES / spec["path"])
+    donor = rec["actions"][0]["source"].split(":")[0]
+    h = height(plan_recipe(rec).models[donor])
+    rec["models"][donor]["offset"] = [0.0, 0.08 * h, 0.05 * h]
+    clip = next(c.name for c in plan_recipe(rec).models[donor].clips)
+    r = mix(dict(rec, animations=[f"{donor}:{clip}"]))
+    assert r.report["animations"][0]["far_field_error"] < 1e-5

@@ -91,3 +91,38 @@ def jitter_ratio(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: f
     if ref <= 1e-12:
         return 1.0 if out <= 1e-12 else float("inf")
     return float(out / ref)
+
+
+def mesh_stretch(model: Model, clip: Clip, samples: int = 12) -> float:
+    """How far a clip stretches the skin (issue 15: boots turned into stilts): over
+    ``samples`` sampled times, the 99.5th percentile of the edge lengths posed over their
+    rest lengths, the largest of the frames. A clip that only moves its joints rigidly
+    scores about 1."""
+    from ..geometry.edges import face_edges, weld_by_position
+    e = np.unique(face_edges(weld_by_position(model.mesh.positions)[model.mesh.triangles], sort=True), axis=0)
+    rest = np.linalg.norm(model.mesh.positions[e[:, 0]] - model.mesh.positions[e[:, 1]], axis=1)
+    e = e[rest > 1e-9 * max(rest.max(initial=0.0), 1e-300)]
+    if not len(e) or not clip.tracks:
+        return 1.0
+    rest = np.linalg.norm(model.mesh.positions[e[:, 0]] - model.mesh.positions[e[:, 1]], axis=1)
+    t0, t1 = clip.start, clip.end
+    P = poses(model, clip, np.linspace(t0, t1, samples) if t1 > t0 else [t0])
+    ratio = np.linalg.norm(P[:, e[:, 0]] - P[:, e[:, 1]], axis=2) / rest
+    return float(np.percentile(ratio, 99.5, axis=1).max())
+
+
+def frozen_fraction(model: Model, clip: Clip, joints: np.ndarray, tol_deg: float = 0.05) -> float:
+    """Share of a clip's frames (after the first) in which none of ``joints`` (k,) turns
+    by more than ``tol_deg`` degrees or moves by more than 1e-4 of the rest skeleton's size
+    from the frame before: a part held still (issue 15's statue rider)."""
+    if not len(joints) or not clip.tracks:
+        return 0.0
+    times = clip.tracks[0].times
+    if len(times) < 2:
+        return 0.0
+    T, R, _ = local_poses(model.skeleton, clip, times)
+    dot = np.abs(np.sum(R[1:, joints] * R[:-1, joints], axis=-1)).clip(0, 1)
+    turn = np.degrees(2 * np.arccos(dot)).max(axis=1)
+    size = max(float(np.abs(model.skeleton.translations).max()), 1e-12)
+    move = np.linalg.norm(T[1:, joints] - T[:-1, joints], axis=-1).max(axis=1) / size
+    return float(((turn <= tol_deg) & (move <= 1e-4)).mean())

@@ -51,3 +51,22 @@ def test_a_part_turned_as_a_whole_is_a_far_field_error(centaur):
     """The whole human part turned about its top joint: the old rigid fit removed exactly this."""
     errors = _errors_with_track(centaur, "human_spine_02", "rotation", [0.0, np.sin(0.1), 0.0, np.cos(0.1)])
     assert errors["human.wave"] > 1e-3
+
+
+def test_mesh_stretch_and_frozen_fraction():
+    """A still clip is frozen and unstretched; a joint pulled away by a translation key
+    stretches the skin between it and its parent."""
+    from conftest import ROOT
+    from skinmixer.gltf import read
+    from skinmixer.metrics.animation import frozen_fraction, mesh_stretch
+    from skinmixer.model import Clip
+    m = read(ROOT / "sample_assets" / "humanoid.glb")
+    times = np.linspace(0, 1, 31)
+    k = m.skeleton.index("calf.l")
+    still = Clip("still", [Track(k, "rotation", times, np.tile(m.skeleton.rotations[k], (31, 1)))])
+    assert frozen_fraction(m, still, np.array([k])) == 1.0
+    assert abs(mesh_stretch(m, still) - 1.0) < 1e-6
+    pull = m.skeleton.translations[k] * (1 + np.linspace(0, 1, 31))[:, None]      # up to twice its rest offset
+    pulled = Clip("pull", [Track(k, "translation", times, pull)])
+    assert frozen_fraction(m, pulled, np.array([k])) == 0.0
+    assert mesh_stretch(m, pulled) > 1.5
