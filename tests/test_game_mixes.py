@@ -74,3 +74,20 @@ def test_multi_skin_characters_mix_like_single_mesh_ones():
     mine = r.surface.face_model == r.surface.models.index("cyber")
     kept_materials = set(cyber.mesh.face_material[r.surface.face_source[mine]].tolist())
     assert kept_materials == set(range(7))
+
+
+@slow
+@pytest.mark.parametrize("name", ["deer_taur", "three_legs", "game_arm_swap", "mermaid"])
+def test_game_mix_clips_keep_their_own_parts_exact(name):
+    """Every clip of the mix (a contact-moved replace, a remove with the band's remapped
+    weights, a 4-skin humanoid, a posed donor): the far field within 1e-5, and the completed
+    part not held still for most of the clip."""
+    from conftest import ASSETS
+    from skinmixer.pipeline import mix
+    models, actions = GAME_MIXES[name]
+    mixed_still(name)                                   # skips without the assets
+    r = mix({"models": {k: dict(v, path=str(ASSETS / v["path"])) for k, v in models.items()}, "actions": actions,
+             "name": name})
+    clips = r.report["animations"]
+    assert clips and max(a["far_field_error"] for a in clips) < 1e-5
+    assert sum(a["frozen_fraction"] >= 0.5 for a in clips) <= max(1, len(clips) // 20)
