@@ -10,7 +10,7 @@ import numpy as np
 
 from . import __version__
 from .metrics import far_field_error, jitter_ratio, junction_faces, model_mesh_metrics, seam_band, weight_metrics
-from .metrics.animation import frozen_fraction, mesh_stretch
+from .metrics.animation import frozen_fraction, mesh_stretch, stretch_edges
 from .metrics.guards import animation_warnings, contact_warnings, mesh_warnings, scale_warnings
 from .metrics.mesh import face_provenance
 from .model import Model
@@ -47,6 +47,8 @@ def animation_section(plan, surf, model: Model, provenance=None) -> list[dict]:
     names = list(surf.models)
     fm, fs = provenance if provenance is not None else _provenance(plan, surf, model)
     cache: dict = {}
+    stretch_cache: dict = {}
+    out_edges = stretch_edges(model)
     for clip in model.clips:
         src_name, clip_name = clip.name.split(".", 1)
         src = plan.models[src_name]
@@ -70,8 +72,25 @@ def animation_section(plan, surf, model: Model, provenance=None) -> list[dict]:
                     "far_field_error": far_field_error(model, clip, src, src.clip(clip_name), source_joint, verts,
                                                        src_verts, diag),
                     "jitter_ratio": jitter_ratio(plan, model, clip, source_joint >= 0, diag, cache),
-                    "mesh_stretch": mesh_stretch(model, clip),
+                    "mesh_stretch": mesh_stretch(model, clip, edges=out_edges),
+                    "source_mesh_stretch": _source_stretch(plan, names, src_name, clip_name, stretch_cache),
                     "frozen_fraction": frozen_fraction(model, clip, np.nonzero(source_joint < 0)[0])})
+    return out
+
+
+def _source_stretch(plan, names: list[str], src_name: str, clip_name: str, cache: dict) -> float:
+    """What the inputs themselves stretch: the clip's model in its own clip, and every other
+    model in the most stretching of its own clips (its completed part plays their frames)."""
+    def of(m, c):
+        if (m, c) not in cache:
+            if m not in cache:
+                cache[m] = stretch_edges(plan.models[m])
+            cache[(m, c)] = mesh_stretch(plan.models[m], plan.models[m].clip(c), edges=cache[m])
+        return cache[(m, c)]
+    out = of(src_name, clip_name)
+    for m in names:
+        if m != src_name and plan.models[m].clips:
+            out = max(out, max(of(m, c.name) for c in plan.models[m].clips))
     return out
 
 

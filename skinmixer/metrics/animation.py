@@ -93,15 +93,20 @@ def jitter_ratio(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: f
     return float(out / ref)
 
 
-def mesh_stretch(model: Model, clip: Clip, samples: int = 12) -> float:
-    """How far a clip stretches the skin (issue 15: boots turned into stilts): over
-    ``samples`` sampled times, the 99.5th percentile of the edge lengths posed over their
-    rest lengths, the largest of the frames. A clip that only moves its joints rigidly
-    scores about 1."""
+def stretch_edges(model: Model) -> np.ndarray:
+    """(E, 2) the mesh's edges after welding, zero-length ones left out (for :func:`mesh_stretch`)."""
     from ..geometry.edges import face_edges, weld_by_position
     e = np.unique(face_edges(weld_by_position(model.mesh.positions)[model.mesh.triangles], sort=True), axis=0)
     rest = np.linalg.norm(model.mesh.positions[e[:, 0]] - model.mesh.positions[e[:, 1]], axis=1)
-    e = e[rest > 1e-9 * max(rest.max(initial=0.0), 1e-300)]
+    return e[rest > 1e-9 * max(rest.max(initial=0.0), 1e-300)]
+
+
+def mesh_stretch(model: Model, clip: Clip, samples: int = 8, edges: np.ndarray | None = None) -> float:
+    """How far a clip stretches the skin (issue 15: boots turned into stilts): over
+    ``samples`` sampled times, the 99.5th percentile of the edge lengths posed over their
+    rest lengths, the largest of the frames. A clip that only moves its joints rigidly
+    scores about 1. ``edges``: :func:`stretch_edges` of the model, when already known."""
+    e = stretch_edges(model) if edges is None else edges
     if not len(e) or not clip.tracks:
         return 1.0
     rest = np.linalg.norm(model.mesh.positions[e[:, 0]] - model.mesh.positions[e[:, 1]], axis=1)

@@ -22,6 +22,8 @@ BURIED_FRACTION = 0.75     # more of the junction's area than this inside anothe
 BURIED_WINDING = 0.75      # "inside": generalized winding number above this
 LOST_FRACTION = 0.5        # a part keeping under half the vertices it should
 FAR_FIELD = 1e-5           # of the diagonal
+STRETCH_FLOOR = 1.1        # a clip's mesh_stretch above max(this, its source's + STRETCH_MARGIN)
+STRETCH_MARGIN = 0.05
 
 
 def _warn(code: str, message: str, **figures) -> dict:
@@ -117,7 +119,17 @@ def _lost(plan, surf, model: Model, fm: np.ndarray, fs: np.ndarray) -> list[dict
 
 
 def animation_warnings(animations: list[dict]) -> list[dict]:
-    """``far_field``: clips whose own part does not move exactly as in its source."""
-    return [_warn("far_field", f"{a['name']}: the clip's own part deviates from its source by "
-                  f"{a['far_field_error']:.2g} of the diagonal", clip=a["name"], far_field_error=a["far_field_error"])
-            for a in animations if a["far_field_error"] > FAR_FIELD]
+    """``far_field``: clips whose own part does not move exactly as in its source;
+    ``mesh_stretch``: clips that stretch the skin more than their source clip does (by more
+    than ``STRETCH_MARGIN``, and beyond ``STRETCH_FLOOR``): limbs pulled apart, stilts."""
+    out = [_warn("far_field", f"{a['name']}: the clip's own part deviates from its source by "
+                 f"{a['far_field_error']:.2g} of the diagonal", clip=a["name"], far_field_error=a["far_field_error"])
+           for a in animations if a["far_field_error"] > FAR_FIELD]
+    for a in animations:
+        limit = max(STRETCH_FLOOR, a.get("source_mesh_stretch", 1.0) + STRETCH_MARGIN)
+        if a.get("mesh_stretch", 1.0) > limit:
+            out.append(_warn("mesh_stretch", f"{a['name']}: edges stretch to {a['mesh_stretch']:.3g} x their rest "
+                             f"length (the source clip: {a['source_mesh_stretch']:.3g} x): a completed limb pulled "
+                             "apart", clip=a["name"], mesh_stretch=a["mesh_stretch"],
+                             source_mesh_stretch=a["source_mesh_stretch"]))
+    return out

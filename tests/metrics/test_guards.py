@@ -127,3 +127,13 @@ def test_a_far_field_error_is_said():
             t.values = np.tile([0.0, 0.0, np.sin(0.5), np.cos(0.5)], (len(t.times), 1))
     warns = animation_warnings(animation_section(r.plan, r.surface, r.model))
     assert [w["clip"] for w in warns] == ["human.wave"]
+
+
+def test_mesh_stretch_warns_beyond_what_the_sources_stretch():
+    clip = {"name": "x.run", "far_field_error": 1e-8}
+    assert animation_warnings([dict(clip, mesh_stretch=1.22, source_mesh_stretch=1.2)]) == []
+    assert animation_warnings([dict(clip, mesh_stretch=1.08, source_mesh_stretch=1.0)]) == []
+    w = animation_warnings([dict(clip, mesh_stretch=2.0, source_mesh_stretch=1.2)])
+    assert [x["code"] for x in w] == ["mesh_stretch"] and w[0]["clip"] == "x.run"
+    for a in mixed_sample("centaur").report["animations"]:
+        assert 1.0 <= a["source_mesh_stretch"] and a["mesh_stretch"] <= max(1.1, a["source_mesh_stretch"] + 0.05)
