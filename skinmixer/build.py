@@ -10,6 +10,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
@@ -77,7 +78,12 @@ def build(items: list[str], out_dir, jobs: int = 1, force: bool = False, progres
     {"built": [...], "skipped": [...], "failed": [...]} with one entry per recipe.
     """
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    if out.exists() and not out.is_dir():
+        raise SkinmixerError(f"--out-dir {out}: is a file; name a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise SkinmixerError(f"--out-dir {out}: cannot create it ({e.strerror})") from None
     manifest_path = out / MANIFEST
     try:
         manifest = json.loads(manifest_path.read_text()) if manifest_path.exists() else {}
@@ -91,6 +97,16 @@ def build(items: list[str], out_dir, jobs: int = 1, force: bool = False, progres
             name = load_recipe(path).name
         except (SkinmixerError, OSError) as e:
             summary["failed"].append({"recipe": str(path), "ok": False, "error": str(e), "kind": "input"})
+            continue
+        if not re.fullmatch(r"[^/\\\0:]+", name) or name in (".", "..") or name.startswith("."):
+            summary["failed"].append({"recipe": str(path), "ok": False, "kind": "input",
+                                      "error": f"{path}: name: {name!r} must be a plain file name (no folders, no "
+                                               "leading dot): build writes DIR/<name>.glb"})
+            continue
+        inputs = {Path(s.path).resolve() for s in load_recipe(path).models.values()} | {path.resolve()}
+        if (out / f"{name}.glb").resolve() in inputs or (out / f"{name}.report.json").resolve() in inputs:
+            summary["failed"].append({"recipe": str(path), "ok": False, "kind": "input",
+                                      "error": f"{path}: {out / (name + '.glb')} would overwrite one of its inputs"})
             continue
         if name in writers:
             raise SkinmixerError(f"{writers[name]} and {path} both write {out / (name + '.glb')} (their recipes' "

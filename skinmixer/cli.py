@@ -83,6 +83,29 @@ def _add_recipe_arguments(p):
     p.add_argument("--save-recipe", metavar="R.mix.json", help="also write the recipe (the inline form as a file)")
 
 
+def check_output(path: str, flag: str, taken: dict) -> "Path":
+    """An output path the command may write: not empty, not a folder, in a folder that
+    exists and is writable, and not ``taken`` (resolved path -> what it is: an input, the
+    recipe, another output of the run). One-line exit 2 otherwise; nothing is written."""
+    import os
+    from pathlib import Path
+    if not path or "\0" in path:
+        raise SkinmixerError(f"{flag}: an output file name is required")
+    out = Path(path)
+    if out.is_dir():
+        raise SkinmixerError(f"{flag} {out}: is a folder; name a file")
+    parent = out.parent if str(out.parent) else Path(".")
+    if not parent.is_dir():
+        raise SkinmixerError(f"{flag} {out}: folder {parent} does not exist")
+    if not os.access(parent, os.W_OK):
+        raise SkinmixerError(f"{flag} {out}: folder {parent} is not writable")
+    key = out.resolve()
+    if key in taken:
+        raise SkinmixerError(f"{flag} {out}: is {taken[key]}; refusing to overwrite it")
+    taken[key] = f"the {flag} output"
+    return out
+
+
 def _save_recipe(args, recipe):
     """``--save-recipe``: the recipe's JSON, written atomically."""
     if args.save_recipe:
@@ -113,16 +136,18 @@ def _cmd_mix(args) -> int:
     from .recipe import RecipeError
 
     recipe = recipe_from_args(args)
+    if Path(args.output).suffix.lower() == ".gltf":
+        raise RecipeError("command line", "-o", f"{args.output}: skinmixer writes binary glTF (one self-contained "
+                          ".glb); name the output .glb")
+    taken = {Path(s.path).resolve(): "one of the inputs" for s in recipe.models.values()}
+    if recipe.origin not in ("command line", "<recipe>"):
+        taken[Path(recipe.origin).resolve()] = "the recipe"
+    out = check_output(args.output, "-o", taken)
+    if args.report:
+        check_output(args.report, "--report", taken)
+    if args.save_recipe:
+        check_output(args.save_recipe, "--save-recipe", taken)
     _save_recipe(args, recipe)
-    out = Path(args.output)
-    if out.suffix.lower() == ".gltf":
-        raise RecipeError("command line", "-o", f"{out}: skinmixer writes binary glTF (one self-contained .glb); "
-                          "name the output .glb")
-    inputs = {Path(s.path).resolve() for s in recipe.models.values()}
-    if out.resolve() in inputs:
-        raise RecipeError("command line", "-o", f"{out} is one of the inputs; refusing to overwrite it")
-    if not out.parent.exists():
-        raise RecipeError("command line", "-o", f"folder {out.parent} does not exist")
     log = logging.getLogger("skinmixer")
     def bar(step, done, total):            # a bar on the long steps, on a terminal only
         n = int(30 * done / total)
@@ -196,8 +221,21 @@ def _cmd_render(args) -> int:
         from skinmixer_viewer import render_frames
     except ImportError as e:
         raise SkinmixerError(f"render needs the viewer extra (pip install 'skinmixer[viewer]'): {e}") from None
+    taken = {Path(args.model).resolve(): "the model rendered"}
+    check_output(args.output, "-o", taken)
+    if args.fps <= 0 or args.fps > 240:
+        raise SkinmixerError(f"--fps {args.fps:g}: must be in (0, 240]")
+    if args.turntable is not None and not 1 <= args.turntable <= 360:
+        raise SkinmixerError(f"--turntable {args.turntable}: must be 1 to 360 views")
+    if not 1 <= args.frames <= 256:
+        raise SkinmixerError(f"--frames {args.frames}: must be 1 to 256")
+    if args.sequence and Path(args.sequence).exists() and not Path(args.sequence).is_dir():
+        raise SkinmixerError(f"--sequence {args.sequence}: is a file; name a folder")
     model = read(args.model)
     clip, size, heat = _render_options(args, model)
+    if clip is not None and (Path(args.output).suffix.lower() == ".gif" or args.sequence) \
+            and clip.duration * args.fps > 10000:
+        raise SkinmixerError(f"--fps {args.fps:g} over {clip.duration:.3g} s is more than 10000 frames")
     log = logging.getLogger("skinmixer")
     if args.turntable:
         _save_image(args.output, [_render_turntable(args, model, clip, size, heat)])

@@ -173,8 +173,8 @@ def _model_spec(origin: str, name: str, spec, base: Path) -> ModelSpec:
         raise RecipeError(origin, f"{where}.path", f"${unset.group(1)} is not set (it names the folder of {path!r})")
     path = expanded
     scale = spec.get("scale", 1.0)
-    if not (scale == "auto" or (_number(scale) and scale > 0)):
-        raise RecipeError(origin, f"{where}.scale", f"{json.dumps(scale)} must be a positive number or \"auto\"")
+    if not (scale == "auto" or (_number(scale) and 1e-6 <= scale <= 1e6)):
+        raise RecipeError(origin, f"{where}.scale", f"{json.dumps(scale)} must be a number in [1e-6, 1e6] or \"auto\"")
     pose = spec.get("pose", {})
     if not isinstance(pose, dict):
         raise RecipeError(origin, f"{where}.pose", "must map joint names to [x, y, z] degrees")
@@ -341,7 +341,14 @@ def check_recipe(rec: Recipe, skeletons: dict) -> None:
                 raise rec.error(f"models.{m}.pose.{joint}",
                                 f"unknown joint {joint!r} in {m}{suggest(joint, skeletons[m].names)}")
     removed: dict[str, dict[int, int]] = {m: {} for m in rec.models}   # joint -> action index that removed it
+    grafted: dict[tuple, int] = {}      # (model, joint) -> the action grafting it
+    edited: dict[tuple, int] = {}       # (model, joint) -> the first remove / replace / detach at it
+    seen: dict[tuple, int] = {}
     for a in rec.actions:
+        key = (a.op, a.target, a.source)
+        if key in seen:
+            raise rec.error(f"actions[{a.index}]", f"repeats actions[{seen[key]}]")
+        seen[key] = a.index
         refs = [("target", a.target)] + ([("source", a.source)] if a.source else [])
         for fname, ref in refs:
             sk = skeletons[ref.model]
@@ -362,8 +369,23 @@ def check_recipe(rec: Recipe, skeletons: dict) -> None:
             ssk = skeletons[a.source.model]
             if ssk.parents[ssk.names.index(a.source.joint)] < 0:
                 raise rec.error(f"actions[{a.index}].include_parent", f"{a.source} is a root: it has no parent")
-        # What this action takes away from its model.
+        # Contradictions: removing (or replacing, or detaching at) the very joint another
+        # action grafts, in either order (attach dog:tail_01 then remove dog:tail_01).
+        # Trimming inside a graft (its hand) stays allowed.
         kids = tsk.children()
+        mine = [(a.target.model, t)] if a.op in ("replace", "remove", "detach") else []
+        if a.source is not None:
+            mine_src = (a.source.model, skeletons[a.source.model].names.index(a.source.joint))
+            if mine_src in edited:
+                raise rec.error(f"actions[{a.index}].source", f"{a.source} is the joint actions[{edited[mine_src]}] "
+                                                              f"{rec.actions[edited[mine_src]].op}s")
+            grafted.setdefault(mine_src, a.index)
+        for ref in mine:
+            if ref in grafted:
+                raise rec.error(f"actions[{a.index}].target", f"{a.target} is the joint actions[{grafted[ref]}] "
+                                                              "grafts; that action takes the whole part")
+            edited.setdefault(ref, a.index)
+        # What this action takes away from its model.
         if a.op in ("replace", "remove"):
             stack = list(kids[t])
             while stack:

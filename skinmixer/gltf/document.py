@@ -46,6 +46,7 @@ class Document:
         self.buffers = buffers
         self.base: Path | None = None   # folder of a .gltf, for its relative files
         self._arrays: dict[str, list] = {}   # top-level arrays already checked
+        self.files: dict = {}                # external files read, by resolved path (read once)
 
     # -- errors and typed field access -------------------------------------------------
     def error(self, pointer: str, message: str) -> GltfError:
@@ -223,33 +224,62 @@ def _data_uri(doc_path: str, pointer: str, uri: str, declared: int) -> bytes:
         raise GltfError(doc_path, pointer, "data URI is not valid base64") from None
 
 
-def _external(doc_path: str, base: Path | None, pointer: str, uri: str, declared: int | None) -> bytes:
-    """Bytes of a relative external file next to a .gltf (never absolute, never network)."""
+def allowed_root(base: Path) -> Path:
+    """The folder external files must lie in: the model's own, or ``$SKINMIXER_FILE_ROOT``
+    where a studio keeps textures beside its model folders."""
+    root = os.environ.get("SKINMIXER_FILE_ROOT")
+    return Path(root).resolve() if root else base.resolve()
+
+
+def _external(doc_path: str, base: Path | None, pointer: str, uri: str, declared: int | None,
+              cache: dict | None = None) -> bytes:
+    """Bytes of a relative external file next to a .gltf: never absolute, never network,
+    never outside :func:`allowed_root` once percent-decoded and links resolved, a regular
+    file only (no device, FIFO or /proc entry), each file read once (``cache``)."""
+    import stat
+    from urllib.parse import unquote
     if base is None:
         raise GltfError(doc_path, pointer, f"external file {_short(uri)} refused in a glb")
-    if re.match(r"^[a-zA-Z][a-zA-Z0-9+.-]*:", uri) or uri.startswith(("/", "\\")):
+    name = unquote(uri)
+    if (re.match(r"^[a-zA-Z][a-zA-Z0-9+.-]*:", uri) or uri.startswith(("/", "\\")) or name.startswith(("/", "\\"))
+            or re.match(r"^[a-zA-Z]:", name) or "\0" in name):
         raise GltfError(doc_path, pointer, f"URI {_short(uri)} is absolute or remote; only relative files are read")
-    from urllib.parse import unquote
-    target = base / unquote(uri)
     try:
-        size = target.stat().st_size
-        if not target.is_file():
-            raise OSError("not a file")
+        target = (base / name).resolve()
+    except (OSError, RuntimeError, ValueError):
+        raise GltfError(doc_path, pointer, f"cannot read external file {_short(uri)}") from None
+    root = allowed_root(base)
+    if root != target and root not in target.parents:
+        raise GltfError(doc_path, pointer, f"URI {_short(uri)} leaves the model's folder; only files inside "
+                                           f"{root} are read (set SKINMIXER_FILE_ROOT to allow a wider folder)")
+    if cache is not None and target in cache:
+        return cache[target]
+    try:
+        st = os.stat(target)
     except OSError:
         raise GltfError(doc_path, pointer, f"cannot read external file {_short(uri)}") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise GltfError(doc_path, pointer, f"external file {_short(uri)} is not a regular file")
+    size = st.st_size
     if declared is not None and size < declared:
         raise GltfError(doc_path, pointer, f"external file {_short(uri)} has {size} bytes, "
                                            f"less than the declared {declared}")
     if size > MAX_FILE_BYTES:
         raise GltfError(doc_path, pointer, f"external file {_short(uri)} is too large ({size} bytes)")
-    return target.read_bytes()
+    try:
+        data = target.read_bytes()
+    except OSError:
+        raise GltfError(doc_path, pointer, f"cannot read external file {_short(uri)}") from None
+    if cache is not None:
+        cache[target] = data
+    return data
 
 
 def resolve_uri(doc: Document, base: Path | None, pointer: str, uri: str, declared: int | None) -> bytes:
     """Bytes behind a buffer or image URI (data URI, or a relative file beside a .gltf)."""
     if uri.startswith("data:"):
         return _data_uri(doc.path, pointer, uri, declared or 0)
-    return _external(doc.path, base, pointer, uri, declared)
+    return _external(doc.path, base, pointer, uri, declared, doc.files)
 
 
 def load_document(path) -> Document:

@@ -1,0 +1,155 @@
+"""Hostile input (issue 19, first part): file access confined to the model's folder, outputs
+that never overwrite an input, the recipe or each other, output-side mistakes as exit 2,
+contradictory recipes refused. Every case is built in the test from the sample assets."""
+
+import json
+import os
+import shutil
+
+import pytest
+
+from conftest import ROOT
+from skinmixer.cli import main
+from skinmixer.errors import GltfError
+from skinmixer.gltf import read
+
+SAMPLES = ROOT / "sample_assets"
+
+
+def _gltf_with_image(folder, uri: str):
+    """A .gltf (the sample humanoid, JSON + base64 buffer) whose first image points at ``uri``."""
+    import base64
+    import struct
+    from skinmixer.gltf.document import load_document
+    raw = (SAMPLES / "humanoid.glb").read_bytes()
+    jlen = struct.unpack_from("<I", raw, 12)[0]
+    gltf = json.loads(raw[20:20 + jlen])
+    blen = struct.unpack_from("<I", raw, 20 + jlen)[0]
+    blob = raw[28 + jlen:28 + jlen + blen]
+    gltf["buffers"][0]["uri"] = "data:application/octet-stream;base64," + base64.b64encode(blob).decode()
+    gltf["images"] = [{"uri": uri}]
+    gltf["textures"] = [{"source": 0}]
+    gltf["materials"][0].setdefault("pbrMetallicRoughness", {})["baseColorTexture"] = {"index": 0}
+    p = folder / "model" / "m.gltf"
+    p.parent.mkdir(parents=True, exist_ok=True)
+    p.write_text(json.dumps(gltf))
+    load_document(p)                          # the container itself is fine
+    return p
+
+
+@pytest.mark.parametrize("uri", ["../secret.png", "%2E%2E%2Fsecret.png", "%2Fetc%2Fpasswd", "/etc/passwd",
+                                 "..%2F..%2F..%2F..%2Fetc%2Fpasswd", "sub/../../secret.png"])
+def test_uris_stay_inside_the_models_folder(tmp_path, uri):
+    (tmp_path / "secret.png").write_bytes(b"\x89PNG not really")
+    p = _gltf_with_image(tmp_path, uri)
+    with pytest.raises(GltfError, match="absolute or remote|leaves the model's folder"):
+        read(p)
+
+
+def test_a_wider_root_can_be_allowed(tmp_path, monkeypatch):
+    shutil.copy(SAMPLES / "humanoid.glb", tmp_path / "x.glb")
+    p = _gltf_with_image(tmp_path, "../secret.png")
+    (tmp_path / "secret.png").write_bytes((ROOT / "tests" / "goldens" / "centaur_walk_lbs.png").read_bytes())
+    monkeypatch.setenv("SKINMIXER_FILE_ROOT", str(tmp_path))
+    assert read(p).materials.images
+
+
+def test_only_regular_files_are_read(tmp_path):
+    if not hasattr(os, "mkfifo"):
+        pytest.skip("no FIFOs on this system")
+    p = _gltf_with_image(tmp_path, "fifo.png")
+    os.mkfifo(p.parent / "fifo.png")
+    with pytest.raises(GltfError, match="not a regular file"):
+        read(p)                                # returns at once: a FIFO is never opened
+
+
+def _centaur(tmp_path):
+    rec = json.loads((SAMPLES / "centaur.mix.json").read_text())
+    for spec in rec["models"].values():
+        spec["path"] = str(SAMPLES / spec["path"])
+    p = tmp_path / "c.mix.json"
+    p.write_text(json.dumps(rec))
+    return p
+
+
+def test_outputs_never_overwrite_inputs_the_recipe_or_each_other(tmp_path, capsys):
+    r = _centaur(tmp_path)
+    before = r.read_bytes()
+    cases = [(["-o", str(r)], "is the recipe"),
+             (["-o", str(SAMPLES / "humanoid.glb")], "one of the inputs"),
+             (["-o", str(tmp_path / "a.glb"), "--report", str(SAMPLES / "humanoid.glb")], "one of the inputs"),
+             (["-o", str(tmp_path / "a.glb"), "--report", str(tmp_path / "a.glb")], "the -o output"),
+             (["-o", ""], "an output file name is required"),
+             (["-o", str(tmp_path)], "is a folder"),
+             (["-o", str(tmp_path / "nodir" / "a.glb")], "does not exist"),
+             (["-o", str(tmp_path / "a.glb"), "--report", str(tmp_path / "nodir" / "r.json")], "does not exist")]
+    for extra, msg in cases:
+        assert main(["mix", str(r), *extra]) == 2, extra
+        err = capsys.readouterr().err
+        assert msg in err and len(err.splitlines()) == 1 and "Traceback" not in err, (extra, err)
+    assert r.read_bytes() == before and not (tmp_path / "a.glb").exists()
+
+
+def test_render_output_mistakes_exit_2(tmp_path, capsys):
+    m = SAMPLES / "humanoid.glb"
+    (tmp_path / "f").write_text("x")
+    for extra, msg in ((["-o", str(m)], "the model rendered"), (["-o", str(tmp_path / "no" / "x.png")], "does not exist"),
+                       (["-o", str(tmp_path)], "is a folder"), (["-o", str(tmp_path / "x.png"), "--fps", "0"], "--fps"),
+                       (["-o", str(tmp_path / "x.png"), "--turntable", "-2"], "--turntable"),
+                       (["-o", str(tmp_path / "x.png"), "--frames", "100000"], "--frames"),
+                       (["-o", str(tmp_path / "x.png"), "--sequence", str(tmp_path / "f")], "is a file")):
+        assert main(["render", str(m), *extra]) == 2, extra
+        assert msg in capsys.readouterr().err, extra
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_build_names_stay_inside_the_out_dir(tmp_path, capsys):
+    src = tmp_path / "recipes"
+    src.mkdir()
+    rec = json.loads(_centaur(tmp_path).read_text())
+    for name in ("../escaped", "/abs", ".hidden"):
+        (src / "r.mix.json").write_text(json.dumps(dict(rec, name=name)))
+        assert main(["--quiet", "build", str(src), "--out-dir", str(tmp_path / "out")]) == 2
+        summary = json.loads(capsys.readouterr().out)
+        assert "must be a plain file name" in summary["failed"][0]["error"]
+    assert not (tmp_path / "escaped.glb").exists()
+    (tmp_path / "file").write_text("x")
+    assert main(["build", str(src), "--out-dir", str(tmp_path / "file")]) == 2
+    assert "is a file" in capsys.readouterr().err
+    # An out-dir among the models, with the name of one of them: refused, the input intact.
+    shutil.copy(SAMPLES / "humanoid.glb", tmp_path / "humanoid.glb")
+    shutil.copy(SAMPLES / "quadruped.glb", tmp_path / "quadruped.glb")
+    local = dict(rec, name="humanoid", models={"horse": {"path": "quadruped.glb", "scale": 1.6},
+                                               "human": {"path": "humanoid.glb"}})
+    (tmp_path / "h.mix.json").write_text(json.dumps(local))
+    before = (tmp_path / "humanoid.glb").read_bytes()
+    assert main(["--quiet", "build", str(tmp_path / "h.mix.json"), "--out-dir", str(tmp_path)]) == 2
+    assert "would overwrite one of its inputs" in json.loads(capsys.readouterr().out)["failed"][0]["error"]
+    assert (tmp_path / "humanoid.glb").read_bytes() == before
+
+
+@pytest.mark.parametrize("actions, msg", [
+    ([{"op": "attach", "target": "human:pelvis", "source": "dog:tail_01"},
+      {"op": "remove", "target": "dog:tail_01"}], "is the joint actions[0] grafts"),
+    ([{"op": "remove", "target": "dog:tail_01"},
+      {"op": "attach", "target": "human:pelvis", "source": "dog:tail_01"}], "is the joint actions[0] removes"),
+    ([{"op": "attach", "target": "human:pelvis", "source": "dog:tail_01"}] * 2, "repeats actions[0]"),
+])
+def test_contradictory_recipes_are_refused(tmp_path, capsys, actions, msg):
+    rec = json.loads((SAMPLES / "humanoid_tail.mix.json").read_text())
+    for spec in rec["models"].values():
+        spec["path"] = str(SAMPLES / spec["path"])
+    p = tmp_path / "r.mix.json"
+    p.write_text(json.dumps(dict(rec, actions=actions)))
+    assert main(["plan", str(p)]) == 2
+    assert msg in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("scale", [1e300, 1e-300, 1e7])
+def test_absurd_scales_are_refused(tmp_path, capsys, scale):
+    rec = json.loads(_centaur(tmp_path).read_text())
+    rec["models"]["human"]["scale"] = scale
+    p = tmp_path / "s.mix.json"
+    p.write_text(json.dumps(rec))
+    assert main(["plan", str(p)]) == 2
+    assert "must be a number in [1e-6, 1e6]" in capsys.readouterr().err
