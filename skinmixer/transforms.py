@@ -138,10 +138,17 @@ def slerp(q0: np.ndarray, q1: np.ndarray, u: np.ndarray) -> np.ndarray:
 
 
 def invert_affine(m: np.ndarray) -> np.ndarray:
-    """Inverse of affine matrices (..., 4, 4) (last row 0, 0, 0, 1)."""
+    """Inverse of affine matrices (..., 4, 4) (last row 0, 0, 0, 1).
+
+    A singular one (a joint scaled to zero, which glTF allows: its subtree collapses) gets
+    its pseudo-inverse instead of an error; the others are exact inverses.
+    """
     m = np.asarray(m, dtype=np.float64)
     out = np.zeros_like(m)
-    inv = np.linalg.inv(m[..., :3, :3])
+    try:
+        inv = np.linalg.inv(m[..., :3, :3])
+    except np.linalg.LinAlgError:
+        inv = np.linalg.pinv(m[..., :3, :3])
     out[..., :3, :3] = inv
     out[..., :3, 3] = -np.einsum("...ij,...j->...i", inv, m[..., :3, 3])
     out[..., 3, 3] = 1.0

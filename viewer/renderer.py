@@ -24,7 +24,8 @@ def _face_colors(model: Model, mode: str) -> np.ndarray:
     for m in model.materials.materials:
         base = m.get("pbrMetallicRoughness", {}).get("baseColorFactor", [0.8, 0.8, 0.8, 1])[:3]
         if mode == "junction":
-            base = [0.9, 0.2, 0.15] if (m.get("extras") or {}).get("skinmixer") == "junction" else [0.75, 0.75, 0.75]
+            base = ([0.9, 0.2, 0.15] if isinstance(m.get("extras"), dict) and m["extras"].get("skinmixer") == "junction"
+                    else [0.75, 0.75, 0.75])
         cols.append(base)
     cols.append([0.8, 0.8, 0.8])
     return np.array(cols, dtype=np.float64)[model.mesh.face_material]

@@ -27,6 +27,7 @@ def read_materials(doc: Document, mat_map: dict[int, int], warn) -> Materials:
     for src, _ in used:
         mat = copy.deepcopy(doc.array("materials")[src])
         where = f"materials[{src}]"
+        check_material(doc, mat, where)
         for info, ptr in _texture_infos(mat, where):
             t = info.get("index")
             tex = doc.get("textures", t, f"{ptr}.index")
@@ -54,6 +55,56 @@ def read_materials(doc: Document, mat_map: dict[int, int], warn) -> Materials:
         out.materials.append(mat)
     out.extensions = sorted(ext)
     return out
+
+
+# The core material fields the stages read, with the glTF schema's ranges: (key, length or 0
+# for a scalar, low, high). Everything else (extras of any JSON type, extensions) is carried.
+_PBR_FACTORS = (("baseColorFactor", 4, 0.0, 1.0), ("metallicFactor", 0, 0.0, 1.0), ("roughnessFactor", 0, 0.0, 1.0))
+_FACTORS = (("emissiveFactor", 3, 0.0, 1.0), ("alphaCutoff", 0, 0.0, float("inf")))
+_TEXTURES = (("pbrMetallicRoughness", "baseColorTexture"), ("pbrMetallicRoughness", "metallicRoughnessTexture"),
+             (None, "normalTexture"), (None, "occlusionTexture"), (None, "emissiveTexture"))
+
+
+def check_material(doc: Document, mat: dict, where: str) -> None:
+    """The schema of a material's core fields: objects where objects belong, factors of the
+    right length, finite and in range, texture references with an integer ``index`` and
+    ``texCoord``; a one-line error naming the field otherwise."""
+    import math
+
+    def factors(obj, ptr, table):
+        for key, n, lo, hi in table:
+            if key not in obj:
+                continue
+            v = obj[key]
+            vals = v if n else [v]
+            if (n and not (isinstance(v, list) and len(v) == n)) or not all(
+                    isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) and lo <= x <= hi
+                    for x in vals):
+                shape = f"{n} numbers" if n else "a number"
+                raise doc.error(f"{ptr}.{key}", f"must be {shape} in [{lo:g}, {hi:g}]")
+
+    pbr = mat.get("pbrMetallicRoughness", {})
+    if not isinstance(pbr, dict):
+        raise doc.error(f"{where}.pbrMetallicRoughness", "must be an object")
+    factors(pbr, f"{where}.pbrMetallicRoughness", _PBR_FACTORS)
+    factors(mat, where, _FACTORS)
+    for parent, key in _TEXTURES:
+        obj, ptr = (pbr, f"{where}.pbrMetallicRoughness") if parent else (mat, where)
+        if key not in obj:
+            continue
+        info = obj[key]
+        if not isinstance(info, dict):
+            raise doc.error(f"{ptr}.{key}", "must be an object")
+        for field, required in (("index", True), ("texCoord", False)):
+            v = info.get(field)
+            if (v is None and required) or (v is not None and (not isinstance(v, int) or isinstance(v, bool) or v < 0)):
+                raise doc.error(f"{ptr}.{key}.{field}", "must be a non-negative integer"
+                                                         + (" (it is required)" if required and v is None else ""))
+    for key in ("alphaMode",):
+        if key in mat and mat[key] not in ("OPAQUE", "MASK", "BLEND"):
+            raise doc.error(f"{where}.{key}", "must be OPAQUE, MASK or BLEND")
+    if "doubleSided" in mat and not isinstance(mat["doubleSided"], bool):
+        raise doc.error(f"{where}.doubleSided", "must be true or false")
 
 
 def _image(doc: Document, i: int, warn) -> Image:

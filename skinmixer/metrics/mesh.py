@@ -23,7 +23,7 @@ from ..options import FusionParams
 
 def junction_faces(model: Model) -> np.ndarray:
     """(F,) bool faces whose material is the mix's junction material."""
-    tagged = [i for i, m in enumerate(model.materials.materials) if (m.get("extras") or {}).get("skinmixer") == "junction"]
+    tagged = [i for i, m in enumerate(model.materials.materials) if isinstance(m.get("extras"), dict) and m["extras"].get("skinmixer") == "junction"]
     return np.isin(model.mesh.face_material, tagged)
 
 

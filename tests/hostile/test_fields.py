@@ -1,0 +1,71 @@
+"""Hostile input (issue 19): fields that are valid but odd are handled, invalid ones are one
+line and exit 2 naming the field - never an internal error. Each file is the sample humanoid
+with one field changed, built in the test."""
+
+import copy
+import json
+import struct
+
+import pytest
+
+from conftest import ROOT, assert_valid
+from skinmixer.cli import main
+
+SAMPLES = ROOT / "sample_assets"
+
+
+def _humanoid_with(tmp_path, change, name="h"):
+    raw = (SAMPLES / "humanoid.glb").read_bytes()
+    jlen = struct.unpack_from("<I", raw, 12)[0]
+    g = json.loads(raw[20:20 + jlen])
+    change(g)
+    j = json.dumps(g).encode()
+    j += b" " * (-len(j) % 4)
+    body = struct.pack("<II", len(j), 0x4E4F534A) + j + raw[20 + jlen:]
+    p = tmp_path / f"{name}.glb"
+    p.write_bytes(struct.pack("<III", 0x46546C67, 2, 12 + len(body)) + body)
+    return p
+
+
+def _pbr(g):
+    return g["materials"][0].setdefault("pbrMetallicRoughness", {})
+
+
+BAD = {
+    "baseColorFactor short": (lambda g: _pbr(g).__setitem__("baseColorFactor", [1, 1]), "baseColorFactor: must be 4"),
+    "baseColorFactor text": (lambda g: _pbr(g).__setitem__("baseColorFactor", "red"), "baseColorFactor: must be 4"),
+    "metallicFactor range": (lambda g: _pbr(g).__setitem__("metallicFactor", 7), "metallicFactor: must be a number"),
+    "pbr not an object": (lambda g: g["materials"][0].__setitem__("pbrMetallicRoughness", [1]), "must be an object"),
+    "texture without index": (lambda g: _pbr(g).__setitem__("baseColorTexture", {}), "index: must be a non-negative"),
+    "texCoord text": (lambda g: _pbr(g).__setitem__("baseColorTexture", {"index": 0, "texCoord": "a"}), "texCoord"),
+    "alphaMode": (lambda g: g["materials"][0].__setitem__("alphaMode", "GLOW"), "alphaMode: must be"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_invalid_material_fields_are_one_line_errors(tmp_path, capsys, case):
+    change, msg = BAD[case]
+    p = _humanoid_with(tmp_path, change)
+    for argv in (["info", str(p)], ["mix", str(p), str(SAMPLES / "quadruped.glb"), "--attach",
+                                     "h:pelvis=quadruped:tail_01", "-o", str(tmp_path / "o.glb")]):
+        assert main(argv) == 2, (case, argv[0])
+        err = capsys.readouterr().err
+        assert msg in err and "internal error" not in err and len(err.splitlines()) == 1, err
+
+
+def _zero_scale(g):
+    for n in g["nodes"]:
+        if n.get("name") == "calf.l":
+            n["scale"] = [0, 0, 0]
+
+
+@pytest.mark.parametrize("change", [lambda g: g["materials"][0].__setitem__("extras", [1, 2]), _zero_scale],
+                         ids=["extras array", "zero-scale joint"])
+def test_valid_odd_fields_mix(tmp_path, change):
+    """Material extras of any JSON type are carried; a joint scaled to zero collapses its
+    subtree instead of crashing the posing."""
+    p = _humanoid_with(tmp_path, change)
+    out = tmp_path / "o.glb"
+    assert main(["--quiet", "mix", str(p), str(SAMPLES / "quadruped.glb"), "--attach", "h:pelvis=quadruped:tail_01",
+                 "-o", str(out)]) == 0
+    assert_valid(out)
