@@ -83,10 +83,10 @@ def _add_recipe_arguments(p):
     p.add_argument("--save-recipe", metavar="R.mix.json", help="also write the recipe (the inline form as a file)")
 
 
-def check_output(path: str, flag: str, taken: dict) -> "Path":
-    """An output path the command may write: not empty, not a folder, in a folder that
-    exists and is writable, and not ``taken`` (resolved path -> what it is: an input, the
-    recipe, another output of the run). One-line exit 2 otherwise; nothing is written."""
+def check_output(path: str, flag: str, taken: dict):
+    """The Path of an output the command may write: not empty, not a folder, in a folder
+    that exists and is writable, and not ``taken`` (resolved path -> what it is: an input,
+    the recipe, another output of the run). One-line exit 2 otherwise; nothing is written."""
     import os
     from pathlib import Path
     if not path or "\0" in path:

@@ -2,7 +2,6 @@
 line and exit 2 naming the field - never an internal error. Each file is the sample humanoid
 with one field changed, built in the test."""
 
-import copy
 import json
 import struct
 
