@@ -16,6 +16,9 @@ from ..transforms import quat_mul
 from .accessors import FLOAT, NORMALIZABLE_INTS, read_accessor
 from .document import Document
 
+MAX_CLIP_SECONDS = 3600.0    # an hour of keys: far beyond any game clip, and 108 000 frames at 30 fps
+MAX_CLIPS = 512
+
 
 def animated_nodes(doc: Document) -> set[int]:
     """Nodes whose translation, rotation or scale some channel animates."""
@@ -47,6 +50,8 @@ def read_clips(doc: Document, jindex: dict[int, int], fold_trs: dict[int, tuple]
     warn : callable(key, message), logs once per key
     """
     clips, names = [], set()
+    if len(doc.array("animations")) > MAX_CLIPS:
+        raise doc.error("animations", f"{len(doc.array('animations'))} clips exceed the limit of {MAX_CLIPS}")
     for a, anim in enumerate(doc.array("animations")):
         where = f"animations[{a}]"
         samplers = anim.get("samplers", [])
@@ -120,6 +125,9 @@ def _sampler(doc: Document, smp, where: str, cache: dict, s: int, width: int, ro
     times = read_accessor(doc, smp.get("input"), f"{where}.input", ("SCALAR",), FLOAT)[:, 0]
     if (times < 0).any():
         raise doc.error(f"{where}.input", "keyframe times must not be negative")
+    if times.size and times.max() > MAX_CLIP_SECONDS:
+        raise doc.error(f"{where}.input", f"a keyframe at {times.max():.4g} s is past the limit of {MAX_CLIP_SECONDS:g} s "
+                                          "(clips are resampled at 30 fps)")
     if times.size > 1 and (np.diff(times) <= 0).any():
         raise doc.error(f"{where}.input", "keyframe times must be strictly increasing")
     out = read_accessor(doc, smp.get("output"), f"{where}.output", ("SCALAR", "VEC3", "VEC4"), FLOAT,

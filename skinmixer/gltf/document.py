@@ -47,6 +47,7 @@ class Document:
         self.base: Path | None = None   # folder of a .gltf, for its relative files
         self._arrays: dict[str, list] = {}   # top-level arrays already checked
         self.files: dict = {}                # external files read, by resolved path (read once)
+        self.components_read = 0             # numbers read from accessors, against the budget
 
     # -- errors and typed field access -------------------------------------------------
     def error(self, pointer: str, message: str) -> GltfError:

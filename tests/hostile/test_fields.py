@@ -68,3 +68,43 @@ def test_valid_odd_fields_mix(tmp_path, change):
     assert main(["--quiet", "mix", str(p), str(SAMPLES / "quadruped.glb"), "--attach", "h:pelvis=quadruped:tail_01",
                  "-o", str(out)]) == 0
     assert_valid(out)
+
+
+def _big_accessor(g):
+    g["accessors"].append({"componentType": 5126, "count": 10_000_000, "type": "MAT4"})
+    g.setdefault("skins", [{}])[0]["inverseBindMatrices"] = len(g["accessors"]) - 1
+
+
+def _late_key(g):
+    """The first clip's first sampler read from a new buffer: keys at 0 s and 1e5 s."""
+    import base64
+    import numpy as np
+    data = np.array([0.0, 1e5], dtype="<f4").tobytes() + np.tile([0.0, 0, 0, 1], 2).astype("<f4").tobytes()
+    g["buffers"].append({"byteLength": len(data),
+                         "uri": "data:application/octet-stream;base64," + base64.b64encode(data).decode()})
+    b = len(g["buffers"]) - 1
+    g["bufferViews"] += [{"buffer": b, "byteOffset": 0, "byteLength": 8}, {"buffer": b, "byteOffset": 8, "byteLength": 32}]
+    v = len(g["bufferViews"])
+    g["accessors"] += [{"bufferView": v - 2, "componentType": 5126, "count": 2, "type": "SCALAR", "min": [0], "max": [1e5]},
+                       {"bufferView": v - 1, "componentType": 5126, "count": 2, "type": "VEC4"}]
+    smp = g["animations"][0]["samplers"][0]
+    smp.update(input=len(g["accessors"]) - 2, output=len(g["accessors"]) - 1)
+    for ch in g["animations"][0]["channels"]:
+        if ch["sampler"] == 0:
+            ch["target"]["path"] = "rotation"
+
+
+@pytest.mark.parametrize("change, msg", [
+    (_big_accessor, "components exceed the limit"),
+    (lambda g: g.__setitem__("animations", g["animations"] * (513 // len(g["animations"]) + 1)), "clips exceed the limit"),
+    (_late_key, "past the limit of 3600 s"),
+], ids=["10M matrices without a bufferView", "600 clips", "a key at 1e5 s"])
+def test_budgets_refuse_before_allocating(tmp_path, capsys, change, msg):
+    """A small file that would cost gigabytes: refused with the figure and the limit."""
+    import time
+    p = _humanoid_with(tmp_path, change)
+    t = time.perf_counter()
+    assert main(["info", str(p)]) == 2
+    assert time.perf_counter() - t < 10
+    err = capsys.readouterr().err
+    assert msg in err and len(err.splitlines()) == 1
