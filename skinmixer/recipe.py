@@ -254,6 +254,8 @@ def load_recipe(path) -> Recipe:
         data = json.loads(text)
     except ValueError as e:
         raise RecipeError(str(p), "", f"invalid JSON: {e}") from None
+    except RecursionError:
+        raise RecipeError(str(p), "", "JSON nested too deeply") from None
     return parse_recipe(data, p.parent, str(p))
 
 

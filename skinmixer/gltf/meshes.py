@@ -64,7 +64,7 @@ def read_geometry(doc: Document, g: NodeGraph, rig: Rig, mesh_nodes: list[int], 
             joint_map = np.array([rig.jindex[j] for j in rig.skin_joints[k_skin]], dtype=np.int64)
             bone = None
         else:
-            bone = next((a for a in [n] + g.ancestors(n) if a in rig.jindex), None)
+            bone = n if n in rig.jindex else next((a for a in g.ancestors(n) if a in rig.jindex), None)
             if bone is None:
                 warn(f"static{n}", f"nodes[{n}] is a mesh outside the skeleton and not skinned: dropped")
                 continue

@@ -36,13 +36,13 @@ class NodeGraph:
     in_scene: list[int]
     world: np.ndarray
 
-    def ancestors(self, node: int) -> list[int]:
-        """Ancestors of ``node``, nearest first."""
-        out, p = [], int(self.parents[node])
+    def ancestors(self, node: int):
+        """Ancestors of ``node``, nearest first, lazily (a caller that stops at the first
+        joint above walks one step, not the whole depth of a deep file)."""
+        p = int(self.parents[node])
         while p >= 0:
-            out.append(p)
+            yield p
             p = int(self.parents[p])
-        return out
 
 
 def _local_trs(doc: Document, node: dict, where: str):

@@ -70,10 +70,16 @@ def read_rig(doc: Document, g: NodeGraph, mesh_nodes: list[int], warn) -> Rig:
         joint_set.update(js)
     # Animated nodes above a skin's joints or above a rigid mesh drive what we see.
     rigid = [i for i in mesh_nodes if "skin" not in nodes[i]]
+    above: set[int] = set()          # nodes already walked as an ancestor, with all above them
     for i in list(joint_set) + rigid:
-        for a in [i] + g.ancestors(i):
-            if a in animated and (a != i or a in rigid):
+        if i in animated and i in rigid:
+            joint_set.add(i)
+        for a in g.ancestors(i):
+            if a in animated:
                 joint_set.add(a)
+            if a in above:
+                break                # linear in the tree's size, however deep it is
+            above.add(a)
     if not joint_set:
         raise GltfError(doc.path, "skins", "no skin and no animated node: not a rigged model")
     _close_paths(g, joint_set)

@@ -108,3 +108,32 @@ def test_budgets_refuse_before_allocating(tmp_path, capsys, change, msg):
     assert time.perf_counter() - t < 10
     err = capsys.readouterr().err
     assert msg in err and len(err.splitlines()) == 1
+
+
+def test_a_deep_joint_chain_reads_in_linear_time(tmp_path):
+    """20 000 joints in one chain (the reader used to walk every ancestor of every joint:
+    quadratic, 51 s)."""
+    import time
+    import numpy as np
+    from skinmixer.gltf import read, write
+    from skinmixer.model import Model, Skeleton, Skin
+    m = read(SAMPLES / "humanoid.glb")
+    n = 20_000
+    bind = np.tile(np.eye(4), (n, 1, 1))
+    bind[:, 1, 3] = 1e-3 * np.arange(n)
+    sk = Skeleton([f"j{i}" for i in range(n)], np.arange(-1, n - 1), np.tile([0, 1e-3, 0], (n, 1)).astype(float),
+                  np.tile([0, 0, 0, 1.0], (n, 1)), np.ones((n, 3)), bind)
+    k = m.skin.joints.shape[1]
+    skin = Skin(np.zeros_like(m.skin.joints), np.tile(np.eye(k)[0], (m.mesh.n_vertices, 1)))
+    write(Model("deep", m.mesh, sk, skin, [], m.materials), tmp_path / "deep.glb")
+    t = time.perf_counter()
+    assert read(tmp_path / "deep.glb").skeleton.n_joints == n
+    assert time.perf_counter() - t < 15
+
+
+def test_a_deeply_nested_recipe_is_a_one_line_error(tmp_path, capsys):
+    p = tmp_path / "deep.mix.json"
+    p.write_text("[" * 100_000 + "]" * 100_000)
+    assert main(["plan", str(p)]) == 2
+    err = capsys.readouterr().err
+    assert "nested too deeply" in err and len(err.splitlines()) == 1
