@@ -106,14 +106,40 @@ def check_output(path: str, flag: str, taken: dict):
     return out
 
 
+def write_together(files: dict) -> None:
+    """Write {path: bytes} all or nothing: every file to a temporary beside it, then all
+    renamed; on any failure or signal the temporaries go and no target is touched."""
+    import os
+    import tempfile
+    temps = []
+    try:
+        for path, data in files.items():
+            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=str(path.parent) or ".")
+            temps.append((tmp, path))
+            with os.fdopen(fd, "wb") as f:
+                f.write(data)
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(tmp, 0o666 & ~umask)
+        for tmp, path in temps:
+            os.replace(tmp, path)
+    except BaseException:
+        for tmp, _ in temps:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+        raise
+
+
+class _Terminated(BaseException):
+    """SIGTERM, raised where the process is, so that temporaries are cleaned like on Ctrl-C."""
+
+
 def _save_recipe(args, recipe):
     """``--save-recipe``: the recipe's JSON, written atomically."""
     if args.save_recipe:
         from pathlib import Path
         out = Path(args.save_recipe)
-        tmp = out.with_name(f".{out.name}.tmp")
-        tmp.write_text(json.dumps(recipe.data, indent=2) + "\n")
-        tmp.replace(out)
+        write_together({out: (json.dumps(recipe.data, indent=2) + "\n").encode()})
         logging.getLogger("skinmixer").info("wrote %s", out)
 
 
@@ -131,7 +157,7 @@ def _cmd_plan(args) -> int:
 def _cmd_mix(args) -> int:
     from pathlib import Path
 
-    from .gltf import write
+    from .gltf import to_glb_bytes
     from .pipeline import mix
     from .recipe import RecipeError
 
@@ -159,12 +185,10 @@ def _cmd_mix(args) -> int:
     result = mix(recipe, stage=lambda name, sec: log.info("%-10s %7.2f s", name, sec,
                                                           extra={"stage": name, "seconds": sec}),
                  preview=args.preview, progress=bar if on_terminal else None)
-    write(result.model, out)
+    files = {out: to_glb_bytes(result.model)}
     if args.report:
-        rp = Path(args.report)
-        tmp = rp.with_name(f".{rp.name}.tmp")
-        tmp.write_text(json.dumps(result.report, indent=2))
-        tmp.replace(rp)
+        files[Path(args.report)] = json.dumps(result.report, indent=2).encode()
+    write_together(files)
     st = result.report["mesh"]
     log.info("wrote %s: %d joints, %d vertices, %d faces (%d junction), %d clips%s",
              out, result.model.skeleton.n_joints, st["vertices"], st["faces"], st["junction_faces"],
@@ -448,8 +472,19 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     _configure_logging(args.quiet, args.log_format)
     log = logging.getLogger("skinmixer")
+    import signal
+
+    def terminate(signum, frame):
+        raise _Terminated()
+    try:
+        previous = signal.signal(signal.SIGTERM, terminate)
+    except ValueError:        # not the main thread (an embedding host): keep its handler
+        previous = None
     try:
         return args.run(args)
+    except _Terminated:
+        log.error("terminated")
+        return 143
     except SkinmixerError as e:
         log.error("%s", e)
         return 2
@@ -466,6 +501,9 @@ def main(argv: list[str] | None = None) -> int:
             raise
         log.error("internal error: %s: %s (rerun with --debug for details)", e.__class__.__name__, e)
         return 1
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

@@ -153,3 +153,29 @@ def test_absurd_scales_are_refused(tmp_path, capsys, scale):
     p.write_text(json.dumps(rec))
     assert main(["plan", str(p)]) == 2
     assert "must be a number in [1e-6, 1e6]" in capsys.readouterr().err
+
+
+def test_sigterm_leaves_nothing(tmp_path):
+    """SIGTERM (a CI timeout, a killed import hook) mid-mix: exit 143, one line, no output,
+    no temporary; the glb and the report are renamed together, so never one without the other."""
+    import signal
+    import subprocess
+    import sys
+    out, rep = tmp_path / "c.glb", tmp_path / "c.json"
+    p = subprocess.Popen([sys.executable, "-m", "skinmixer", "mix", str(SAMPLES / "centaur.mix.json"), "-o", str(out),
+                          "--report", str(rep)], stderr=subprocess.PIPE, text=True)
+    for line in p.stderr:
+        if line.startswith("skinmixer: info: plan"):
+            break
+    p.send_signal(signal.SIGTERM)
+    _, err = p.communicate(timeout=300)
+    assert p.returncode == 143 and "terminated" in err and "Traceback" not in err, err
+    assert not out.exists() and not rep.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_mix_writes_the_glb_and_the_report_together(tmp_path):
+    out, rep = tmp_path / "c.glb", tmp_path / "c.json"
+    assert main(["--quiet", "mix", str(SAMPLES / "centaur.mix.json"), "-o", str(out), "--report", str(rep),
+                 "--preview"]) == 0
+    assert out.stat().st_size > 0 and json.loads(rep.read_text())["name"] == "centaur"
+    assert sorted(f.name for f in tmp_path.iterdir()) == ["c.glb", "c.json"]
