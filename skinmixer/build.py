@@ -11,7 +11,6 @@ import hashlib
 import json
 import os
 import re
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 from . import __version__
@@ -44,23 +43,31 @@ def recipe_key(path: Path) -> str:
     return h.hexdigest()
 
 
+def _worker_signals():
+    """In a build worker, SIGTERM (the parent's terminate) raises, so that a half-written
+    output's temporary is removed on the way out; Ctrl-C is the parent's to handle."""
+    import signal
+    import sys
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(143))
+
+
 def _rel(path, out: Path) -> str:
     return Path(os.path.relpath(Path(path).resolve(), out.resolve())).as_posix()
 
 
 def _build_one(args) -> dict:
     path, out_dir = Path(args[0]), Path(args[1])
-    from .gltf import write
+    from .gltf import to_glb_bytes
+    from .outputs import write_together
     from .pipeline import mix
     try:
         rec = load_recipe(path)
         result = mix(rec)
         glb = out_dir / f"{rec.name}.glb"
-        write(result.model, glb)
         rep = out_dir / f"{rec.name}.report.json"
-        tmp = rep.with_name(f".{rep.name}.tmp")
-        tmp.write_text(json.dumps(result.report, indent=2))
-        os.replace(tmp, rep)
+        write_together({glb: to_glb_bytes(result.model), rep: json.dumps(result.report, indent=2).encode()})
         return {"recipe": str(path), "ok": True, "output": str(glb), "report": str(rep),
                 "seconds": result.report["timings_s"]["total"],
                 "warnings": [w["code"] for w in result.report["warnings"]]}
@@ -122,11 +129,21 @@ def build(items: list[str], out_dir, jobs: int = 1, force: bool = False, progres
         todo.append((str(path), str(out)))
     results = []
     if jobs > 1 and len(todo) > 1:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            for f in as_completed([pool.submit(_build_one, t) for t in todo]):
-                results.append(f.result())
+        import multiprocessing
+        pool = multiprocessing.get_context("spawn").Pool(min(jobs, len(todo)), initializer=_worker_signals)
+        try:
+            for r in pool.imap_unordered(_build_one, todo):
+                results.append(r)
                 if progress:
-                    progress(results[-1])
+                    progress(r)
+            pool.close()
+        except BaseException:
+            # Ctrl-C or SIGTERM in the parent: the workers end with it (each removes its
+            # temporaries) instead of writing more outputs as orphans.
+            pool.terminate()
+            raise
+        finally:
+            pool.join()
         order = [t[0] for t in todo]
         results.sort(key=lambda r: order.index(r["recipe"]))
     else:

@@ -106,30 +106,6 @@ def check_output(path: str, flag: str, taken: dict):
     return out
 
 
-def write_together(files: dict) -> None:
-    """Write {path: bytes} all or nothing: every file to a temporary beside it, then all
-    renamed; on any failure or signal the temporaries go and no target is touched."""
-    import os
-    import tempfile
-    temps = []
-    try:
-        for path, data in files.items():
-            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=str(path.parent) or ".")
-            temps.append((tmp, path))
-            with os.fdopen(fd, "wb") as f:
-                f.write(data)
-            umask = os.umask(0)
-            os.umask(umask)
-            os.chmod(tmp, 0o666 & ~umask)
-        for tmp, path in temps:
-            os.replace(tmp, path)
-    except BaseException:
-        for tmp, _ in temps:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-        raise
-
-
 class _Terminated(BaseException):
     """SIGTERM, raised where the process is, so that temporaries are cleaned like on Ctrl-C."""
 
@@ -138,6 +114,7 @@ def _save_recipe(args, recipe):
     """``--save-recipe``: the recipe's JSON, written atomically."""
     if args.save_recipe:
         from pathlib import Path
+        from .outputs import write_together
         out = Path(args.save_recipe)
         write_together({out: (json.dumps(recipe.data, indent=2) + "\n").encode()})
         logging.getLogger("skinmixer").info("wrote %s", out)
@@ -185,6 +162,7 @@ def _cmd_mix(args) -> int:
     result = mix(recipe, stage=lambda name, sec: log.info("%-10s %7.2f s", name, sec,
                                                           extra={"stage": name, "seconds": sec}),
                  preview=args.preview, progress=bar if on_terminal else None)
+    from .outputs import write_together
     files = {out: to_glb_bytes(result.model)}
     if args.report:
         files[Path(args.report)] = json.dumps(result.report, indent=2).encode()

@@ -179,3 +179,31 @@ def test_mix_writes_the_glb_and_the_report_together(tmp_path):
                  "--preview"]) == 0
     assert out.stat().st_size > 0 and json.loads(rep.read_text())["name"] == "centaur"
     assert sorted(f.name for f in tmp_path.iterdir()) == ["c.glb", "c.json"]
+
+
+@pytest.mark.slow
+def test_build_workers_end_with_their_parent(tmp_path):
+    """SIGTERM to `build --jobs 2` after its first recipe: the workers stop too (no output
+    appears after the parent is gone) and leave no temporary."""
+    import signal
+    import subprocess
+    import sys
+    import time
+    src = tmp_path / "recipes"
+    src.mkdir()
+    rec = json.loads(_centaur(tmp_path).read_text())
+    for k in range(6):
+        (src / f"r{k}.mix.json").write_text(json.dumps(dict(rec, name=f"c{k}")))
+    out = tmp_path / "out"
+    p = subprocess.Popen([sys.executable, "-m", "skinmixer", "build", str(src), "--out-dir", str(out), "--jobs", "2"],
+                         stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    for line in p.stderr:
+        if line.startswith("skinmixer: info: built"):
+            break
+    p.send_signal(signal.SIGTERM)
+    p.communicate(timeout=300)
+    assert p.returncode == 143
+    made = sorted(f.name for f in out.iterdir())
+    time.sleep(3)
+    assert sorted(f.name for f in out.iterdir()) == made             # nobody writes after the parent
+    assert not [n for n in made if n.endswith(".tmp")] and len([n for n in made if n.endswith(".glb")]) < 6
