@@ -98,7 +98,10 @@ def _late_key(g):
     (_big_accessor, "components exceed the limit"),
     (lambda g: g.__setitem__("animations", g["animations"] * (513 // len(g["animations"]) + 1)), "clips exceed the limit"),
     (_late_key, "past the limit of 3600 s"),
-], ids=["10M matrices without a bufferView", "600 clips", "a key at 1e5 s"])
+    (lambda g: g["nodes"].extend({} for _ in range(200_001)), "nodes exceed the limit"),
+    (lambda g: [p.__setitem__("targets", [{"POSITION": p["attributes"]["POSITION"]}] * 1025)
+                for m in g["meshes"] for p in m["primitives"]], "morph targets exceed the limit"),
+], ids=["10M matrices without a bufferView", "600 clips", "a key at 1e5 s", "200 001 nodes", "1025 morph targets"])
 def test_budgets_refuse_before_allocating(tmp_path, capsys, change, msg):
     """A small file that would cost gigabytes: refused with the figure and the limit."""
     import time
