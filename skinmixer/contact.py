@@ -37,17 +37,12 @@ class Contact:
                 "place it yourself")
 
 
-def presence(model: Model, geometry: np.ndarray) -> np.ndarray:
-    """(V,) sum of each vertex's weights to the joints whose geometry stays (``geometry`` (J,) bool)."""
-    return (model.skin.weights * geometry[model.skin.joints]).sum(axis=1)
-
-
 def part_surface(model: Model, geometry: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The faces (k, 3) a model keeps (presence >= 1/2 at every corner), and (V,) bool the
     vertices of its cut: kept corners of faces that also have a removed one; where no face
     spans the cut (a segmented character's pieces), the kept vertices within one edge length
     of a removed piece; every kept vertex where nothing is removed."""
-    p = presence(model, geometry) >= 0.5
+    p = model.skin.weight_on(geometry) >= 0.5
     T = model.mesh.triangles
     corners = p[T]
     kept = corners.all(axis=1)

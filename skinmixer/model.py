@@ -144,6 +144,11 @@ class Skin:
             return 0
         return int((self.weights > 0).sum(axis=1).max())
 
+    def weight_on(self, joints: np.ndarray) -> np.ndarray:
+        """(V,) each vertex's total weight on the joints where ``joints`` (J,) bool is True
+        (a part's presence: the weight to the joints whose geometry stays)."""
+        return (self.weights * joints[self.joints]).sum(axis=1)
+
     def dense(self, n_joints: int) -> np.ndarray:
         """(V, n_joints) float64 dense weight matrix."""
         v = self.joints.shape[0]

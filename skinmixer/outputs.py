@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import os
+import tempfile
+
 
 def write_together(files: dict) -> None:
     """Write {path: bytes} all or nothing: every file to a temporary beside it, then all
     renamed; on any failure or signal the temporaries go and no target is touched."""
-    import os
-    import tempfile
     temps = []
     try:
         for path, data in files.items():

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from conftest import ROOT, asset
-from skinmixer.contact import part_surface, presence
+from skinmixer.contact import part_surface
 from skinmixer.geometry.edges import mean_edge_length
 from skinmixer.gltf import read
 from skinmixer.normalize import height
@@ -107,7 +107,7 @@ def test_the_cut_of_a_segmented_robot_is_beside_its_removed_pieces():
     faces, cut = part_surface(m, geometry)
     kept = np.unique(faces)
     assert 0 < cut.sum() < 0.5 * len(kept)
-    removed = ~(presence(m, geometry) >= 0.5)[m.mesh.triangles].any(axis=1)
+    removed = ~(m.skin.weight_on(geometry) >= 0.5)[m.mesh.triangles].any(axis=1)
     d2, _, _ = igl.point_mesh_squared_distance(m.mesh.positions[cut], m.mesh.positions, m.mesh.triangles[removed])
     assert np.sqrt(d2.max()) <= mean_edge_length(m.mesh.positions, faces) + 1e-9
 

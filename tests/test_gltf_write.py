@@ -71,7 +71,7 @@ def test_write_never_leaves_partial_file(tmp_path, monkeypatch):
     m = read(asset("fox"))
     out = tmp_path / "o.glb"
     out.write_bytes(b"old")
-    import skinmixer.gltf.writer as w
+    import skinmixer.outputs as w          # the writer's all-or-nothing write
 
     def boom(*a, **k):
         raise RuntimeError("disk full")

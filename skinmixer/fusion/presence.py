@@ -55,11 +55,6 @@ def _vertex_adjacency(tris: np.ndarray, n: int) -> sp.csr_matrix:
     return ((A + A.T) > 0).astype(np.float64)
 
 
-def raw_presence(model: Model, geometry: np.ndarray) -> np.ndarray:
-    """(V,) sum of each vertex's weights to joints whose geometry is kept (``geometry`` (J,) bool)."""
-    return (model.skin.weights * geometry[model.skin.joints]).sum(axis=1)
-
-
 def smooth_presence(p: np.ndarray, tris: np.ndarray, iterations: int = 3, snap: float = 0.02) -> np.ndarray:
     """(V,) presence snapped to 0 / 1 within ``snap``, then the fuzzy values only (snapped
     ones stay) Laplacian-smoothed ``iterations`` times over the welded triangles (F, 3)."""
@@ -86,7 +81,7 @@ def model_presence(model: Model, geometry: np.ndarray, region: tuple[np.ndarray,
     """
     canon = weld_by_position(model.mesh.positions)
     tris = canon[model.mesh.triangles]
-    p = raw_presence(model, geometry)
+    p = model.skin.weight_on(geometry)
     # Copies of a welded vertex can carry different weights in odd files: use their mean.
     sums = np.bincount(canon, weights=p, minlength=len(p))
     counts = np.bincount(canon, minlength=len(p))

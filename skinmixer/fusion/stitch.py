@@ -141,8 +141,9 @@ def stitch(names, models, pres, keep, SV, SF, h, params: FusionParams, holes: in
     C_loops = [c + n_p for c in junction_loops(SF)]
     allV = np.vstack([P, SV]) if len(SV) else P
     pairs, lone_l, lone_c = _pair(L_pts, [allV[c] for c in C_loops], h, params)
-    pinholes = [C_loops[j] for j in lone_c if is_pinhole(allV[C_loops[j]], h, params)]
-    lone_c = [j for j in lone_c if not is_pinhole(allV[C_loops[j]], h, params)]
+    small = {j for j in lone_c if is_pinhole(allV[C_loops[j]], h, params)}
+    pinholes = [C_loops[j] for j in sorted(small)]
+    lone_c = [j for j in lone_c if j not in small]
     new_tris = [SF + n_p] if len(SF) else []
     flipped = 0
     for i, j in pairs:

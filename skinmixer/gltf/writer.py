@@ -19,15 +19,14 @@ The same model always gives the same bytes (no timestamps, stable ordering).
 from __future__ import annotations
 
 import json
-import os
 import struct
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from ..keyframes import sample_track
 from ..model import Materials, Model, MorphTrack, cap_influences
+from ..outputs import write_together
 from ..transforms import invert_affine, quat_normalize
 
 ARRAY_BUFFER, ELEMENT_ARRAY_BUFFER = 34962, 34963
@@ -291,17 +290,4 @@ def _merge_morph_tracks(tracks: list[MorphTrack], n_targets: int, defaults: np.n
 
 def write(model: Model, path, generator: str | None = None) -> None:
     """Write ``model`` to ``path`` atomically (a temporary file in the same folder, renamed)."""
-    data = to_glb_bytes(model, generator)
-    target = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent or ".")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, target)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    write_together({Path(path): to_glb_bytes(model, generator)})

@@ -10,7 +10,6 @@ from __future__ import annotations
 import igl
 import numpy as np
 
-from ..fusion.presence import raw_presence
 from ..geometry.edges import weld_by_position
 from ..geometry.normals import face_areas_normals
 from ..model import Model
@@ -109,7 +108,7 @@ def _lost(plan, surf, model: Model, fm: np.ndarray, fs: np.ndarray) -> list[dict
     for mi, n in enumerate(surf.models):
         m = plan.models[n]
         canon = weld_by_position(m.mesh.positions)
-        expected = len(np.unique(canon[raw_presence(m, plan.geometry[n]) >= 0.5]))
+        expected = len(np.unique(canon[m.skin.weight_on(plan.geometry[n]) >= 0.5]))
         kept = len(np.unique(canon[m.mesh.triangles[fs[fm == mi]]]))
         if expected and kept < LOST_FRACTION * expected:
             out.append(_warn("part_mostly_lost", f"{n} keeps {kept} of the {expected} vertices its kept joints "
