@@ -24,7 +24,7 @@ import numpy as np
 from .model import Clip, Track
 from .plan import Plan
 from .options import Completion
-from .skinning import global_transforms, local_poses
+from .skinning import global_transforms, local_poses, tree_products
 from .transforms import decompose_matrix, invert_affine, matrix_to_quat, quat_mul, quat_normalize, slerp
 
 FPS = 30
@@ -45,20 +45,38 @@ def frame_times(clip: Clip, fps: int = FPS) -> np.ndarray:
     return t
 
 
-def world_aligned_rotation(model, j: int, R: np.ndarray) -> np.ndarray:
-    """Local rotations R (T, 4) of joint j of ``model`` re-expressed between world-aligned
-    frames (the bind rotations of j and its parent taken out): (T, 4)."""
-    sk = model.skeleton
-    rj = matrix_to_quat(_rot_part(sk.bind_matrices[j]))
-    p = sk.parents[j]
-    rp = matrix_to_quat(_rot_part(sk.bind_matrices[p])) if p >= 0 else np.array([0.0, 0, 0, 1])
-    q = quat_mul(np.broadcast_to(rp, R.shape), quat_mul(R, np.broadcast_to(rj * [-1, -1, -1, 1], R.shape)))
-    return quat_normalize(q)
+def world_aligned_rotations(skeleton, R: np.ndarray, joints=None) -> np.ndarray:
+    """Local rotations R (T, n, 4) of ``joints`` (n,) of ``skeleton`` (all by default)
+    re-expressed between world-aligned frames (the bind rotations of each joint and its
+    parent taken out): (T, n, 4)."""
+    joints = np.arange(skeleton.n_joints) if joints is None else np.asarray(joints)
+    rj, rp = _bind_rotations(skeleton, joints)
+    return quat_normalize(quat_mul(rp, quat_mul(R, rj * [-1, -1, -1, 1])))
+
+
+def _bind_rotations(skeleton, joints: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(n, 4) bind rotations of ``joints`` and (n, 4) of their parents (identity at a root)."""
+    q = matrix_to_quat(_rot_part(skeleton.bind_matrices))
+    p = skeleton.parents[joints]
+    return q[joints], np.where((p >= 0)[:, None], q[np.maximum(p, 0)], [0.0, 0, 0, 1])
 
 
 def _rot_part(m: np.ndarray) -> np.ndarray:
-    a = m[:3, :3]
-    return a / np.linalg.norm(a, axis=0, keepdims=True)
+    """(..., 3, 3) rotation part of affine matrices (..., 4, 4), scale taken out per axis."""
+    a = m[..., :3, :3]
+    return a / np.linalg.norm(a, axis=-2, keepdims=True)
+
+
+def _continuous_signs(q: np.ndarray) -> np.ndarray:
+    """(T, ..., 4) quaternions with signs flipped so that consecutive frames have a
+    non-negative dot product (LINEAR interpolation then takes the short way)."""
+    d = np.sum(q[1:] * q[:-1], axis=-1, keepdims=True)
+    flip = np.cumprod(np.where(d < 0, -1.0, 1.0), axis=0)
+    return np.concatenate([q[:1], q[1:] * flip])
+
+
+def _index_of(skeleton) -> dict[str, int]:
+    return {n: j for j, n in enumerate(skeleton.names)}
 
 
 class _Candidates:
@@ -101,7 +119,8 @@ class _Candidates:
 
 
 def _crossfade_shift(frames: np.ndarray, path: np.ndarray, jumps) -> np.ndarray:
-    """(T, 3) translation offsets along ``path``, each jump blended linearly like the rotations."""
+    """(T, n, 3) translation offsets of n joints along ``path`` (frames (N, n, 3)), each jump
+    blended linearly like the rotations."""
     d = frames[path].copy()
     for t, cont in jumps:
         n = min(len(cont), len(path) - t)
@@ -112,8 +131,9 @@ def _crossfade_shift(frames: np.ndarray, path: np.ndarray, jumps) -> np.ndarray:
 
 
 def _crossfade(frames: np.ndarray, path: np.ndarray, jumps) -> np.ndarray:
-    """(T, 4) rotations along ``path``, each jump cross-faded over the next frames (as a
-    motion graph blends a transition) instead of switching pose in one frame."""
+    """(T, n, 4) rotations of n joints along ``path`` (frames (N, n, 4)), each jump
+    cross-faded over the next frames (as a motion graph blends a transition) instead of
+    switching pose in one frame."""
     r = quat_normalize(frames[path].copy())
     for t, cont in jumps:
         n = min(len(cont), len(path) - t)
@@ -132,46 +152,47 @@ def transfer_clip(plan: Plan, model_name: str, clip: Clip, fps: int = FPS, candi
     G = global_transforms(src.skeleton, T, R, S)
     M = G @ invert_affine(src.skeleton.bind_matrices)                  # (F, J_src, 4, 4)
     driver = -np.ones(sk_r.n_joints, dtype=np.int64)                    # source joint driving each output joint
+    index = _index_of(src.skeleton)
     for k, origins in enumerate(plan.origins):
         if plan.drivers[k] != model_name:
             continue
         for o in origins:
             if o.model == model_name:
-                driver[k] = src.skeleton.index(o.joint)
-    B = sk_r.bind_matrices
+                driver[k] = index[o.joint]
+    B, par = sk_r.bind_matrices, sk_r.parents
+    nF, K = len(times), sk_r.n_joints
+    t = np.zeros((nF, K, 3))
+    r = np.tile([0.0, 0, 0, 1], (nF, K, 1))
+    s = np.ones((nF, K, 3))
+    driven = driver >= 0
+    pd = np.where(par >= 0, driver[np.maximum(par, 0)], -1)
+    exact = np.nonzero(driven & (par >= 0) & (pd >= 0))[0]
+    roots = np.nonzero(driven & (par < 0))[0]
+    tops = np.nonzero(driven & (par >= 0) & (pd < 0))[0]
+    # Exact: the same skinning transform relative to the driven parent.
+    L = invert_affine(B[par[exact]]) @ invert_affine(M[:, pd[exact]]) @ M[:, driver[exact]] @ B[exact]
+    t[:, exact], r[:, exact], s[:, exact], _ = decompose_matrix(L)
+    t[:, roots], r[:, roots], s[:, roots], _ = decompose_matrix(M[:, driver[roots]] @ B[roots])
+    # Top of a grafted part: its source rotation, on its new parent, without sliding ...
+    t[:, tops] = sk_r.translations[tops]
+    rw = world_aligned_rotations(src.skeleton, R[:, driver[tops]], driver[tops])
+    # ... from world-aligned frames into the output joint's own and its parent's.
+    rk, rp = _bind_rotations(sk_r, tops)
+    r[:, tops] = quat_mul(rp * [-1, -1, -1, 1], quat_mul(rw, rk))
+    for k, j in zip(tops, driver[tops]):
+        if np.ptp(S[:, j], axis=1).max() < 1e-6:
+            s[:, k] = S[:, j, :1]
+    r = _continuous_signs(quat_normalize(r))
+    tol = 1e-7 * max(1.0, np.abs(sk_r.translations).max())
+    moves = np.abs(t - sk_r.translations).max(axis=(0, 2)) > tol
+    scaled = np.abs(s - 1).max(axis=(0, 2)) > 1e-6
     tracks = []
-    nF = len(times)
-    for k in range(sk_r.n_joints):
-        j = driver[k]
-        if j < 0:
-            continue
-        p = sk_r.parents[k]
-        if p >= 0 and driver[p] >= 0:
-            # Exact: the same skinning transform relative to the driven parent.
-            L = invert_affine(B[p]) @ invert_affine(M[:, driver[p]]) @ M[:, j] @ B[k]
-            t, r, s, _ = decompose_matrix(L)
-        elif p < 0:
-            L = M[:, j] @ B[k]
-            t, r, s, _ = decompose_matrix(L)
-        else:
-            # Top of a grafted part: its source rotation, on its new parent, without sliding.
-            t = np.repeat(sk_r.translations[k][None], nF, axis=0)
-            rw = world_aligned_rotation(src, j, R[:, j])
-            # ... from world-aligned frames into the output joint's own and its parent's.
-            rk = matrix_to_quat(_rot_part(B[k]))
-            rp = matrix_to_quat(_rot_part(B[p]))
-            r = quat_mul(np.broadcast_to(rp * [-1, -1, -1, 1], rw.shape), quat_mul(rw, np.broadcast_to(rk, rw.shape)))
-            s = np.repeat(S[:, j, :1], 3, axis=1) if np.ptp(S[:, j], axis=1).max() < 1e-6 else np.ones((nF, 3))
-        r = quat_normalize(r)
-        # Keep quaternion signs continuous so LINEAR interpolation takes the short way.
-        for f in range(1, nF):
-            if np.dot(r[f], r[f - 1]) < 0:
-                r[f] = -r[f]
-        tracks.append(Track(k, "rotation", times.copy(), r))
-        if np.abs(t - sk_r.translations[k]).max() > 1e-7 * max(1.0, np.abs(sk_r.translations).max()):
-            tracks.append(Track(k, "translation", times.copy(), t))
-        if np.abs(s - 1).max() > 1e-6:
-            tracks.append(Track(k, "scale", times.copy(), s))
+    for k in np.nonzero(driven)[0]:
+        tracks.append(Track(k, "rotation", times.copy(), r[:, k]))
+        if moves[k]:
+            tracks.append(Track(k, "translation", times.copy(), t[:, k]))
+        if scaled[k]:
+            tracks.append(Track(k, "scale", times.copy(), s[:, k]))
     tracks += _completed_tracks(plan, model_name, clip, times, driver, candidates if candidates is not None else {}, fps)
     return Clip(f"{model_name}.{clip.name}", tracks)
 
@@ -182,18 +203,19 @@ def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps) ->
     sk_r = plan.skeleton
     src = plan.models[model_name]
     by_model: dict[str, list[tuple[int, int]]] = {}
+    index = {m: _index_of(plan.models[m].skeleton) for m in plan.models}
     for k, origins in enumerate(plan.origins):
         if driver[k] >= 0:
             continue
         o = next(x for x in origins if x.model == plan.drivers[k])
-        by_model.setdefault(o.model, []).append((k, plan.models[o.model].skeleton.index(o.joint)))
+        by_model.setdefault(o.model, []).append((k, index[o.model][o.joint]))
     if not by_model:
         return []
     local_i = _rotations(src, clip, times)
     tgt, cf = plan.bone_maps[model_name]
     target_g, w_i = _mapped_globals(local_i, tgt, cf, sk_r)
     out = []
-    B = sk_r.bind_matrices
+    scale = max(1.0, float(np.abs(sk_r.translations).max()))
     for m, joints in by_model.items():
         if m not in candidates:
             candidates[m] = _Candidates(plan, m, fps)
@@ -202,22 +224,30 @@ def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps) ->
         path, _ = choose_keyframes(target_g, _loops(local_i), cand.mapped, cand.loop, w_i * cand.weight,
                                    window=opt.window, jump_cost=opt.jump_cost)
         follow = cand.follow_path(path, opt.crossfade)
-        scale = max(1.0, float(np.abs(sk_r.translations).max()))
-        for k, jm in joints:
-            rw = _crossfade(cand.all_local[:, jm], path, follow)
-            p = sk_r.parents[k]
-            rk = matrix_to_quat(_rot_part(B[k]))
-            rp = matrix_to_quat(_rot_part(B[p])) if p >= 0 else np.array([0.0, 0, 0, 1])
-            r = quat_mul(np.broadcast_to(rp * [-1, -1, -1, 1], rw.shape), quat_mul(rw, np.broadcast_to(rk, rw.shape)))
-            out.append(Track(k, "rotation", times.copy(), _smooth(quat_normalize(r))))
-            # A translation-keyed (IK-style) joint - a foot target off the root, a hip bob - takes
-            # its keyframe's offset too, or limbs stretch between a moved knee and a foot at rest.
-            d = cand.all_shift[:, jm]
-            if np.abs(d).max() > 1e-7 * scale:
-                d = _smooth_linear(_crossfade_shift(d, path, follow))
-                to_parent = _rot_part(B[p]).T if p >= 0 else np.eye(3)
-                out.append(Track(k, "translation", times.copy(), sk_r.translations[k] + d @ to_parent.T))
+        ks, jm = (np.array(x, dtype=np.int64) for x in zip(*joints))
+        rw = _crossfade(cand.all_local[:, jm], path, follow)
+        rk, rp = _bind_rotations(sk_r, ks)
+        r = _smooth(quat_normalize(quat_mul(rp * [-1, -1, -1, 1], quat_mul(rw, rk))))
+        # A translation-keyed (IK-style) joint - a foot target off the root, a hip bob - takes
+        # its keyframe's offset too, or limbs stretch between a moved knee and a foot at rest.
+        shifted = np.abs(cand.all_shift[:, jm]).max(axis=(0, 2)) > 1e-7 * scale
+        d = np.zeros((len(times), len(ks), 3))
+        if shifted.any():
+            d[:, shifted] = _smooth_linear(_crossfade_shift(cand.all_shift[:, jm[shifted]], path, follow))
+        d = np.einsum("tnj,nij->tni", d, _parent_axes(sk_r, ks))
+        for i, k in enumerate(ks):
+            out.append(Track(k, "rotation", times.copy(), r[:, i]))
+            if shifted[i]:
+                out.append(Track(k, "translation", times.copy(), sk_r.translations[k] + d[:, i]))
     return out
+
+
+def _parent_axes(skeleton, joints: np.ndarray) -> np.ndarray:
+    """(n, 3, 3) rotation part of each joint's parent's bind matrix (identity at a root):
+    world-aligned axes -> the parent's axes is its transpose."""
+    p = skeleton.parents[joints]
+    a = _rot_part(skeleton.bind_matrices[np.maximum(p, 0)])
+    return np.where((p >= 0)[:, None, None], np.swapaxes(a, -1, -2), np.eye(3))
 
 
 def carry_morph_tracks(clips: list[Clip], plan: Plan, morph_index: dict) -> None:
@@ -254,12 +284,8 @@ def complete_animations(plan: Plan, fps: int = FPS) -> list[Clip]:
 # -- completion ----------------------------------------------------------------------------------
 def _rotations(model, clip, times):
     """World-aligned local rotations (F, J, 4) of a model's joints over ``times``."""
-    sk = model.skeleton
-    _, R, _ = local_poses(sk, clip, times)
-    out = np.empty_like(R)
-    for j in range(sk.n_joints):
-        out[:, j] = world_aligned_rotation(model, j, R[:, j])
-    return out
+    _, R, _ = local_poses(model.skeleton, clip, times)
+    return world_aligned_rotations(model.skeleton, R)
 
 
 def _shifts(model, clip, times) -> np.ndarray:
@@ -269,15 +295,11 @@ def _shifts(model, clip, times) -> np.ndarray:
     sk = model.skeleton
     T, _, _ = local_poses(sk, clip, times)
     d = T - sk.translations[None]
-    out = np.zeros_like(d)
-    for j in range(sk.n_joints):
-        p = sk.parents[j]
-        out[:, j] = d[:, j] @ (_rot_part(sk.bind_matrices[p]).T if p >= 0 else np.eye(3))
-    return out
+    return np.einsum("fji,jik->fjk", d, _parent_axes(sk, np.arange(sk.n_joints)))
 
 
 def _smooth_linear(x: np.ndarray, passes: int = 2) -> np.ndarray:
-    """The temporal smoothing of :func:`_smooth` for (T, 3) vectors."""
+    """The temporal smoothing of :func:`_smooth` for (T, ..., 3) vectors."""
     x = x.copy()
     for _ in range(passes):
         if len(x) < 3:
@@ -304,11 +326,7 @@ def _mapped_globals(local: np.ndarray, target: np.ndarray, conf: np.ndarray, sk_
     L = np.tile([0.0, 0, 0, 1], (F, K, 1))
     have = best >= 0
     L[:, have] = local[:, best[have]]
-    G = np.empty_like(L)
-    for k in range(K):
-        p = sk_r.parents[k]
-        G[:, k] = L[:, k] if p < 0 else quat_mul(G[:, p], L[:, k])
-    return G, weight
+    return tree_products(sk_r.parents, L, quat_mul, item_dims=1), weight
 
 
 def _window_index(n: int, loop: bool) -> np.ndarray:
@@ -341,7 +359,7 @@ def choose_keyframes(target_g: np.ndarray, target_loop: bool, cand_g: list[np.nd
     """
     C = np.concatenate(cand_g)
     w = weight / max(weight.sum(), 1e-12)
-    S = np.abs(np.einsum("tkd,ckd->tck", target_g, C)) @ w               # (T, C) similarity
+    S = _similarity(target_g, C, w)
     T = len(target_g)
     tw = _window_index(T, target_loop)
     starts = np.cumsum([0] + [len(c) for c in cand_g])
@@ -373,12 +391,32 @@ def choose_keyframes(target_g: np.ndarray, target_loop: bool, cand_g: list[np.nd
     return path, scores[np.arange(T), path]
 
 
+def _similarity(a: np.ndarray, b: np.ndarray, w: np.ndarray, budget: int = 1 << 22) -> np.ndarray:
+    """(T, C) sum over joints k of w[k] |a[t, k] . b[c, k]| for a (T, K, 4), b (C, K, 4).
+
+    Joints of zero weight are left out, and joints whose rotations are equal in every frame
+    of ``a`` and ``b`` (an unanimated leaf under its parent, a chain keyed as one) are
+    counted once with their weights summed: the same sum, exactly, at a fraction of the cost
+    on a rig with thousands of joints. The T x C x K products are taken in slices of at most
+    ``budget`` elements.
+    """
+    T, C = len(a), len(b)
+    live = np.nonzero(w > 0)[0]
+    cols = np.concatenate([a[:, live], b[:, live]]).transpose(1, 0, 2).reshape(len(live), -1)
+    cols, first, inverse = np.unique(cols, axis=0, return_index=True, return_inverse=True)
+    keep = live[first]
+    wk = np.bincount(inverse.ravel(), weights=w[live], minlength=len(keep))
+    out = np.zeros((T, C))
+    step = max(1, budget // max(T * C, 1))
+    for i in range(0, len(keep), step):
+        k = keep[i:i + step]
+        out += np.abs(np.einsum("tkd,ckd->tck", a[:, k], b[:, k])) @ wk[i:i + step]
+    return out
+
+
 def _smooth(q: np.ndarray, passes: int = 2) -> np.ndarray:
-    """Light temporal smoothing of (T, 4) quaternions, [1/4, 1/2, 1/4], ends kept."""
-    q = q.copy()
-    for f in range(1, len(q)):
-        if np.dot(q[f], q[f - 1]) < 0:
-            q[f] = -q[f]
+    """Light temporal smoothing of (T, ..., 4) quaternions, [1/4, 1/2, 1/4], ends kept."""
+    q = _continuous_signs(q)
     for _ in range(passes):
         if len(q) < 3:
             break

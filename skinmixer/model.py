@@ -149,6 +149,16 @@ class Skin:
         (a part's presence: the weight to the joints whose geometry stays)."""
         return (self.weights * joints[self.joints]).sum(axis=1)
 
+    def sparse(self, n_joints: int):
+        """(V, n_joints) CSR weight matrix (scipy.sparse), duplicates summed, zeros dropped:
+        the weights of a rig with thousands of joints without a dense V x J array."""
+        import scipy.sparse as sp
+        v, k = self.joints.shape
+        m = sp.csr_matrix((self.weights.ravel(), (np.repeat(np.arange(v), k), self.joints.ravel())),
+                          shape=(v, n_joints))
+        m.eliminate_zeros()
+        return m
+
     def dense(self, n_joints: int) -> np.ndarray:
         """(V, n_joints) float64 dense weight matrix."""
         v = self.joints.shape[0]

@@ -219,6 +219,7 @@ def _output_skeleton(rec: Recipe, models: dict[str, Model], kept: dict, order: l
     starts = [(base, int(j), -1) for j in np.nonzero(kept[base])[0]
               if bsk.parents[j] < 0 or not kept[base][bsk.parents[j]]]
     stack = list(reversed(starts))
+    kids = {m: models[m].skeleton.children() for m in models}
     while stack:
         m, j, parent = stack.pop()
         sk = models[m].skeleton
@@ -228,11 +229,11 @@ def _output_skeleton(rec: Recipe, models: dict[str, Model], kept: dict, order: l
         binds.append(sk.bind_matrices[j])
         origins.append([Origin(m, sk.names[j])])
         out_of[m][j] = k
-        children = [(m, int(c), k) for c in sk.children()[j] if kept[m][c]]
+        children = [(m, int(c), k) for c in kids[m][j] if kept[m][c]]
         for dm, F in fusions.get((m, j), []):
             out_of[dm][F] = k
             origins[k].append(Origin(dm, models[dm].skeleton.names[F]))
-            children += [(dm, int(c), k) for c in models[dm].skeleton.children()[F] if kept[dm][c]]
+            children += [(dm, int(c), k) for c in kids[dm][F] if kept[dm][c]]
         stack.extend(reversed([c for c in children if (c[0], c[1]) not in donor_nodes]))
     J = len(names)
     par = np.array(parents, dtype=np.int64)
@@ -324,7 +325,13 @@ def bone_map(sk: Skeleton, sk_r: Skeleton, initial: np.ndarray, options: BoneMap
     Jr = sk_r.n_joints
     child = np.nonzero(sk_r.parents >= 0)[0]
     adj = sp.coo_matrix((np.ones(len(child)), (child, sk_r.parents[child])), shape=(Jr, Jr))
-    hops = shortest_path(adj, directed=False, unweighted=True)
+    adj = adj.tocsr()
+    hops_of: dict[int, np.ndarray] = {}        # tree distances from the output joints asked about
+
+    def hops(a_r: int) -> np.ndarray:
+        if a_r not in hops_of:
+            hops_of[a_r] = shortest_path(adj, directed=False, unweighted=True, indices=a_r)
+        return hops_of[a_r]
     glob_r = _unit(pos_r - root_r)
     glob = _unit(pos - root)
     neighbours = [[int(p)] if p >= 0 else [] for p in sk.parents]
@@ -340,7 +347,7 @@ def bone_map(sk: Skeleton, sk_r: Skeleton, initial: np.ndarray, options: BoneMap
         loc = _unit(pos[u] - pos[a]) @ _unit(pos_r - pos_r[a_r]).T
         loc = np.where(np.arange(Jr) == a_r, 0.0, loc)          # undefined direction: neutral
         geo = ((1 + loc) / 2 + (1 + glob_r @ glob[u]) / 2) / 2
-        k = hops[a_r]
+        k = hops(int(a_r))
         topo = np.where(k == 0, 0.5, 1.0 / np.where(np.isfinite(k) & (k > 0), k, np.inf))
         par = 1.0 - np.abs(param[u] - param_r)
         top = np.maximum(val[u], val_r)

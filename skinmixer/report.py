@@ -63,10 +63,11 @@ def animation_section(plan, surf, model: Model, provenance=None) -> list[dict]:
         whole = ((sw <= 0) | plan.kept[src_name][sj]).all(axis=1)
         verts, src_verts = verts[whole], src_verts[whole]
         source_joint = -np.ones(plan.skeleton.n_joints, dtype=np.int64)
+        index = {n: j for j, n in enumerate(src.skeleton.names)}
         for k, origins in enumerate(plan.origins):
             mine = [o for o in origins if o.model == src_name]
             if plan.drivers[k] == src_name and mine:
-                source_joint[k] = src.skeleton.index(mine[0].joint)
+                source_joint[k] = index[mine[0].joint]
         times = clip.tracks[0].times if clip.tracks else np.array([0.0])
         out.append({"name": clip.name, "source": src_name, "frames": int(len(times)),
                     "far_field_error": far_field_error(model, clip, src, src.clip(clip_name), source_joint, verts,

@@ -10,7 +10,7 @@ import dataclasses
 
 import numpy as np
 
-from .keyframes import sample_track
+from .keyframes import sample_track, sample_tracks
 from .model import Clip, Mesh, Model, Skeleton, Skin
 from .transforms import invert_affine, matrix_to_quat, quat_mul, quat_to_matrix, trs_to_matrix
 
@@ -28,9 +28,13 @@ def local_poses(skeleton: Skeleton, clip: Clip | None, times) -> tuple[np.ndarra
     R = np.repeat(skeleton.rotations[None], n, axis=0)
     S = np.repeat(skeleton.scales[None], n, axis=0)
     if clip is not None:
+        # Tracks keyed alike (the same times, interpolation and path) are sampled together.
+        groups: dict[tuple, list] = {}
         for tr in clip.tracks:
-            target = {"translation": T, "rotation": R, "scale": S}[tr.path]
-            target[:, tr.joint] = sample_track(tr, t)
+            groups.setdefault((tr.path, tr.interpolation, tr.times.tobytes()), []).append(tr)
+        for (path, _, _), trs in groups.items():
+            target = {"translation": T, "rotation": R, "scale": S}[path]
+            target[:, [tr.joint for tr in trs]] = sample_tracks(trs, t)
     return T, R, S
 
 
@@ -43,15 +47,38 @@ def global_transforms(skeleton: Skeleton, T: np.ndarray, R: np.ndarray, S: np.nd
 
     Returns
     -------
-    (..., J, 4, 4) global joint transforms. Joints are processed level by level
-    (parents precede children in a Skeleton), one matrix product per depth.
+    (..., J, 4, 4) global joint transforms (see :func:`tree_products`).
     """
-    local = trs_to_matrix(T, R, S)
+    return tree_products(skeleton.parents, trs_to_matrix(T, R, S), np.matmul, item_dims=2)
+
+
+def tree_products(parents: np.ndarray, local: np.ndarray, mul, item_dims: int) -> np.ndarray:
+    """Root-to-joint products ``local[root] * ... * local[parent] * local[j]`` for every joint.
+
+    Parameters
+    ----------
+    parents : (J,) int, parents before children (-1 at a root)
+    local : (..., J, *item) one factor per joint (item: (4, 4) matrices, (4,) quaternions)
+    mul : product of two such arrays (np.matmul, quat_mul)
+    item_dims : number of trailing item dimensions
+
+    Returns
+    -------
+    Array like ``local``, computed level by level: one product per depth over the joints
+    at that depth, the levels sorted once (a 3,000-joint chain costs 3,000 small products,
+    not 3,000 scans of the whole skeleton).
+    """
+    parents = np.asarray(parents, dtype=np.int64)
+    depth = np.zeros(len(parents), dtype=np.int64)
+    for j, p in enumerate(parents):
+        if p >= 0:
+            depth[j] = depth[p] + 1
+    order = np.argsort(depth, kind="stable")
+    levels = np.split(order, np.cumsum(np.bincount(depth))[:-1])
+    lead = (slice(None),) * (local.ndim - item_dims - 1)
     out = local.copy()
-    depth = skeleton.depths()
-    for d in range(1, int(depth.max(initial=0)) + 1):
-        idx = np.nonzero(depth == d)[0]
-        out[..., idx, :, :] = out[..., skeleton.parents[idx], :, :] @ local[..., idx, :, :]
+    for idx in levels[1:]:
+        out[lead + (idx,)] = mul(out[lead + (parents[idx],)], local[lead + (idx,)])
     return out
 
 

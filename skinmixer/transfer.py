@@ -18,6 +18,7 @@ import copy
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
 from .model import Materials, MorphTarget, Skin, cap_influences
@@ -50,29 +51,39 @@ class Transferred:
     morph_index: dict = None
 
 
-def remap_skin(skin: Skin, target: np.ndarray, n_joints: int) -> np.ndarray:
-    """(V, n_joints) dense weights of ``skin`` through a bone map ``target`` (J_i,) (output
-    joint of each input joint): weights of joints that map to the same output joint are summed."""
-    V = skin.joints.shape[0]
-    W = np.zeros((V, n_joints))
-    np.add.at(W, (np.repeat(np.arange(V), skin.joints.shape[1]), target[skin.joints].ravel()), skin.weights.ravel())
-    return W
+def remap_skin(skin: Skin, target: np.ndarray, n_joints: int) -> sp.csr_matrix:
+    """(V, n_joints) CSR weights of ``skin`` through a bone map ``target`` (J_i,) (output
+    joint of each input joint): weights of joints that map to the same output joint are summed.
+    Sparse, so that a rig of thousands of joints costs its influences, not V x J."""
+    return Skin(target[skin.joints], skin.weights).sparse(n_joints)
 
 
-def remapped_weights(plan: Plan, model: str) -> np.ndarray:
-    """(V_i, J_R) dense weights of a source model through its bone map B_i."""
+def remapped_weights(plan: Plan, model: str) -> sp.csr_matrix:
+    """(V_i, J_R) CSR weights of a source model through its bone map B_i."""
     return remap_skin(plan.models[model].skin, plan.bone_maps[model][0], plan.skeleton.n_joints)
 
 
-def cap_weights(W: np.ndarray, k: int = MAX_INFLUENCES) -> Skin:
-    """Sparse top-k skin from dense (V, J) weights (see :func:`~skinmixer.model.cap_influences`).
+def cap_weights(W, k: int = MAX_INFLUENCES) -> Skin:
+    """Top-k skin from (V, J) weights, dense or scipy.sparse (see
+    :func:`~skinmixer.model.cap_influences`; of equal weights the lower joint comes first).
 
     Weights at or below 1e-6 are dropped before renormalizing; a row with no weight left
     stays all zero.
     """
-    V, J = W.shape
-    joints, weights = cap_influences(np.tile(np.arange(J, dtype=np.int64), (V, 1)), W, k, min_weight=1e-6)
-    return Skin(joints, weights)
+    W = sp.csr_matrix(W)
+    W.sum_duplicates()
+    W.eliminate_zeros()
+    V = W.shape[0]
+    counts = np.diff(W.indptr)
+    width = max(int(counts.max(initial=0)), 1)
+    # Each row's entries (joint order) padded with zero weights to the longest row.
+    col = np.arange(len(W.indices)) - np.repeat(W.indptr[:-1], counts)
+    rows = np.repeat(np.arange(V), counts)
+    joints = np.zeros((V, width), dtype=np.int64)
+    weights = np.zeros((V, width))
+    joints[rows, col] = W.indices
+    weights[rows, col] = W.data
+    return Skin(*cap_influences(joints, weights, k, min_weight=1e-6))
 
 
 def _blend_factors(s: Surface) -> np.ndarray:
@@ -95,19 +106,23 @@ def _blend_factors(s: Surface) -> np.ndarray:
 
 
 def _interpolate(plan: Plan, s: Surface, values: dict[str, np.ndarray], verts: np.ndarray, alpha: np.ndarray):
-    """Blend per-model per-vertex ``values`` ({model: (V_m, C)}) at junction vertices ``verts``."""
-    C = next(iter(values.values())).shape[1]
-    out = np.zeros((len(verts), C))
+    """Blend per-model per-vertex ``values`` ({model: (V_m, C)}, dense or scipy.sparse) at
+    junction vertices ``verts``: (len(verts), C), of the values' kind."""
+    out = None
     for mi, name in enumerate(s.models):
         a = alpha[mi, verts]
-        use = a > 0
-        if not use.any():
+        use = np.nonzero(a > 0)[0]
+        if not len(use):
             continue
-        faces = s.junction.face[mi, verts[use]]
-        tri = plan.models[name].mesh.triangles[faces]
-        bc = s.junction.bary[mi, verts[use]]
-        val = values[name]
-        out[use] += a[use, None] * np.einsum("vk,vkc->vc", bc, val[tri])
+        tri = plan.models[name].mesh.triangles[s.junction.face[mi, verts[use]]]
+        coef = a[use, None] * s.junction.bary[mi, verts[use]]
+        # One sparse (verts x V_m) matrix of blend x barycentric coefficients per input.
+        P = sp.csr_matrix((coef.ravel(), (np.repeat(use, 3), tri.ravel())), shape=(len(verts), values[name].shape[0]))
+        term = P @ values[name]
+        out = term if out is None else out + term
+    if out is None:
+        C = next(iter(values.values())).shape[1]
+        return sp.csr_matrix((len(verts), C)) if sp.issparse(next(iter(values.values()))) else np.zeros((len(verts), C))
     return out
 
 
@@ -177,27 +192,36 @@ def _weights(plan: Plan, s: Surface, junction: np.ndarray, alpha: np.ndarray) ->
     capped) weights, and the number of vertices that took their nearest weighted vertex's."""
     J = plan.skeleton.n_joints
     remapped = {n: remapped_weights(plan, n) for n in s.models}
-    W = np.zeros((len(s.positions), J))
+    # (V, J) sparse: each preserved vertex's source row, then the junction's blended rows.
+    parts, order = [], []
     for mi, n in enumerate(s.models):
-        sel = s.vertex_model == mi
-        W[sel] = remapped[n][s.vertex_source[sel]]
+        sel = np.nonzero(s.vertex_model == mi)[0]
+        parts.append(remapped[n][s.vertex_source[sel]])
+        order.append(sel)
     if len(junction):
-        W[junction] = _interpolate(plan, s, remapped, junction, alpha)
+        parts.append(sp.csr_matrix(_interpolate(plan, s, remapped, junction, alpha)))
+        order.append(junction)
+    order = np.concatenate(order)                  # a permutation: every vertex is in one part
+    W = sp.vstack(parts, format="csr")[np.argsort(order, kind="stable")]
     # Fallback: any vertex still without weight takes its nearest weighted vertex's.
-    empty = W.sum(axis=1) <= 1e-9
+    empty = np.asarray(W.sum(axis=1)).ravel() <= 1e-9
     fallback = int(empty.sum())
     if fallback and (~empty).any():
         _, k = cKDTree(s.positions[~empty]).query(s.positions[empty])
-        W[empty] = W[np.nonzero(~empty)[0][k]]
+        rows = np.arange(len(s.positions))
+        rows[empty] = np.nonzero(~empty)[0][k]
+        W = W[rows]
     skin = cap_weights(W)
     # Preserved vertices must keep their (remapped) weights exactly.
     l1 = 0.0
     for mi, n in enumerate(s.models):
         sel = np.nonzero(s.vertex_model == mi)[0]
         if len(sel):
-            ref = cap_weights(remapped[n][s.vertex_source[sel]]).dense(J)
-            l1 = max(l1, float(np.abs(Skin(skin.joints[sel], skin.weights[sel]).dense(J) - ref).sum(axis=1).max()))
+            ref = cap_weights(remapped[n][s.vertex_source[sel]]).sparse(J)
+            diff = Skin(skin.joints[sel], skin.weights[sel]).sparse(J) - ref
+            l1 = max(l1, float(abs(diff).sum(axis=1).max()))
     return skin, l1, fallback
+
 
 
 def _normals(plan: Plan, s: Surface) -> np.ndarray:

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from conftest import ROOT, mixed, mixed_sample
-from skinmixer.animation import frame_times, world_aligned_rotation
+from skinmixer.animation import frame_times, world_aligned_rotations
 from skinmixer.pipeline import mix
 from skinmixer.model import Clip, Track
 from skinmixer.normalize import free_mask
@@ -64,7 +64,8 @@ def _assert_own_bones_exact(r, plan):
             j = src.skeleton.index(mine[0].joint)
             jp = src.skeleton.parents[j]
             if plan.drivers[p] != src_name:          # the fused joint: world-aligned rotation
-                ours, theirs = world_aligned_rotation(r.model, k, Ro[:, k]), world_aligned_rotation(src, j, R[:, j])
+                ours = world_aligned_rotations(r.model.skeleton, Ro[:, [k]], [k])[:, 0]
+                theirs = world_aligned_rotations(src.skeleton, R[:, [j]], [j])[:, 0]
             elif free[j] and jp >= 0 and free[jp]:
                 ours, theirs = Ro[:, k], R[:, j]
             else:

@@ -75,19 +75,22 @@ def jitter_ratio(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: f
     P = global_transforms(model.skeleton, T, R, S)[:, others][:, :, :3, 3]   # (frames, joints, 3)
     out = np.linalg.norm(np.diff(P, n=2, axis=0), axis=2).mean() / diagonal if len(times) > 2 else 0.0
     vals = []
+    index = {m: {n: j for j, n in enumerate(plan.models[m].skeleton.names)} for m in plan.models}
     for k in others:
         for o in plan.origins[k]:
-            m = plan.models[o.model]
             if o.model not in cache:
-                cache[o.model] = []
+                # (clips, joints): each joint's mean second difference in each of its model's clips.
+                m = plan.models[o.model]
+                acc = []
                 for c in m.clips:
                     tt = frame_times(c)
                     if len(tt) >= 3:
-                        T2, R2, S2 = local_poses(m.skeleton, c, tt)
-                        cache[o.model].append(global_transforms(m.skeleton, T2, R2, S2)[:, :, :3, 3])
-            j = m.skeleton.index(o.joint)
-            vals += [np.linalg.norm(np.diff(G[:, j], n=2, axis=0), axis=1).mean() / diagonal for G in cache[o.model]]
-    ref = float(np.mean(vals)) if vals else 0.0
+                        G = global_transforms(m.skeleton, *local_poses(m.skeleton, c, tt))[:, :, :3, 3]
+                        acc.append(np.linalg.norm(np.diff(G, n=2, axis=0), axis=2).mean(axis=0))
+                cache[o.model] = np.array(acc).reshape(len(acc), m.skeleton.n_joints)
+            vals.append(cache[o.model][:, index[o.model][o.joint]] / diagonal)
+    vals = np.concatenate(vals) if vals else []
+    ref = float(np.mean(vals)) if len(vals) else 0.0
     if ref <= 1e-12:
         return 1.0 if out <= 1e-12 else float("inf")
     return float(out / ref)

@@ -27,7 +27,7 @@ def weight_metrics(model: Model, inputs: dict[str, Model] | None = None, bone_ma
                                                                        [inputs[n].mesh for n in names])
     J = model.skeleton.n_joints
     k = model.skin.joints.shape[1]
-    dense = model.skin.dense(J)
+    mine_w = model.skin.sparse(J)
     l1 = 0.0
     for mi, n in enumerate(names):
         faces = np.nonzero(fm == mi)[0]
@@ -39,7 +39,7 @@ def weight_metrics(model: Model, inputs: dict[str, Model] | None = None, bone_ma
         src = inputs[n].skin
         # The source's weights through the bone map, cut to the output's influence count.
         ref = cap_weights(remap_skin(Skin(src.joints[theirs], src.weights[theirs]), np.asarray(bone_maps[n]), J),
-                          k).dense(J)
-        l1 = max(l1, float(np.abs(dense[mine] - ref).sum(axis=1).max()))
+                          k).sparse(J)
+        l1 = max(l1, float(abs(mine_w[mine] - ref).sum(axis=1).max()))
     out["preserved_weight_l1"] = l1
     return out
