@@ -94,7 +94,9 @@ def build(items: list[str], out_dir, jobs: int = 1, force: bool = False, progres
     manifest_path = out / MANIFEST
     try:
         manifest = json.loads(manifest_path.read_text()) if manifest_path.exists() else {}
-    except ValueError:
+    except (ValueError, OSError):
+        manifest = {}
+    if not isinstance(manifest, dict):
         manifest = {}
     summary = {"built": [], "skipped": [], "failed": []}
     todo, keys, writers = [], {}, {}
@@ -151,14 +153,39 @@ def build(items: list[str], out_dir, jobs: int = 1, force: bool = False, progres
             results.append(_build_one(t))
             if progress:
                 progress(results[-1])
+    updates: dict[str, dict | None] = {}
     for r in results:
         if r["ok"]:
             summary["built"].append(r)
-            manifest[_rel(r["recipe"], out)] = {"key": keys[r["recipe"]], "output": _rel(r["output"], out)}
+            updates[_rel(r["recipe"], out)] = {"key": keys[r["recipe"]], "output": _rel(r["output"], out)}
         else:
             summary["failed"].append(r)
-            manifest.pop(_rel(r["recipe"], out), None)
-    tmp = manifest_path.with_name(f".{MANIFEST}.tmp")
-    tmp.write_text(json.dumps(manifest, indent=2, sort_keys=True))
-    os.replace(tmp, manifest_path)
+            updates[_rel(r["recipe"], out)] = None
+    _merge_manifest(manifest_path, updates)
     return summary
+
+
+def _merge_manifest(path: Path, updates: dict) -> None:
+    """Apply {recipe: entry, or None to drop it} to the manifest on disk, under an exclusive
+    lock on a file beside it: two builds into one folder (different recipe sets, run at
+    once) keep each other's entries. The manifest is re-read under the lock and replaced
+    atomically."""
+    from .outputs import write_together
+    with open(path.with_name(f".{MANIFEST}.lock"), "a+") as lock:
+        try:
+            import fcntl
+            fcntl.flock(lock.fileno(), fcntl.LOCK_EX)
+        except ImportError:         # no POSIX locks (Windows): last writer wins, as before
+            pass
+        try:
+            manifest = json.loads(path.read_text()) if path.exists() else {}
+        except (ValueError, OSError):
+            manifest = {}
+        if not isinstance(manifest, dict):
+            manifest = {}
+        for k, v in updates.items():
+            if v is None:
+                manifest.pop(k, None)
+            else:
+                manifest[k] = v
+        write_together({path: json.dumps(manifest, indent=2, sort_keys=True).encode()})

@@ -235,7 +235,6 @@ def _output_skeleton(rec: Recipe, models: dict[str, Model], kept: dict, order: l
             origins[k].append(Origin(dm, models[dm].skeleton.names[F]))
             children += [(dm, int(c), k) for c in kids[dm][F] if kept[dm][c]]
         stack.extend(reversed([c for c in children if (c[0], c[1]) not in donor_nodes]))
-    J = len(names)
     par = np.array(parents, dtype=np.int64)
     # A replace's fused joint is driven by the donor: it pivots where the donor's joint is,
     # which an offset or an automatic contact has moved off the target (else the part would
@@ -249,7 +248,7 @@ def _output_skeleton(rec: Recipe, models: dict[str, Model], kept: dict, order: l
     # rotation-free joint, the source's own frame for a squash-and-stretch one (normalize),
     # so that every copied clip stays exact. Rest = bind.
     bind = np.stack(binds)
-    local_m = np.stack([bind[k] if par[k] < 0 else invert_affine(bind[par[k]]) @ bind[k] for k in range(J)])
+    local_m = np.where((par < 0)[:, None, None], bind, invert_affine(bind[np.maximum(par, 0)]) @ bind)
     t, r, sc, _ = decompose_matrix(local_m)
     sk_r = Skeleton(names, par, t, r, sc, bind)
     # Whose clips drive a fused joint (reference section 5): the donor for a replace (the

@@ -17,7 +17,8 @@ from .model import Model
 
 # What the fusion stage did (its facts), reported beside the measured figures.
 FUSION_FACTS = ("voxel", "voxel_nominal", "grid", "loops_cut", "loops_junction", "loops_paired", "holes_opened",
-                "pinholes_filled", "fallback_caps", "fallback_flipped", "quad_pairs", "remesh_ops", "seam_vertices")
+                "pinholes_filled", "fallback_caps", "fallback_flipped", "quad_pairs", "remesh_ops", "seam_vertices",
+                "fuzzy_faces")
 
 
 def skeleton_section(plan) -> dict:

@@ -7,6 +7,7 @@ pipeline. Everything is vectorized numpy.
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import numpy as np
 
@@ -68,17 +69,26 @@ def tree_products(parents: np.ndarray, local: np.ndarray, mul, item_dims: int) -
     at that depth, the levels sorted once (a 3,000-joint chain costs 3,000 small products,
     not 3,000 scans of the whole skeleton).
     """
-    parents = np.asarray(parents, dtype=np.int64)
+    lead = (slice(None),) * (local.ndim - item_dims - 1)
+    out = local.copy()
+    for idx, par in _levels(np.asarray(parents, dtype=np.int64).tobytes()):
+        out[lead + (idx,)] = mul(out[lead + (par,)], local[lead + (idx,)])
+    return out
+
+
+@functools.lru_cache(maxsize=64)
+def _levels(parents_bytes: bytes) -> list:
+    """(joints, their parents) at each depth below the roots, for :func:`tree_products`; a
+    level of one joint as plain ints (a view, not a copy, on a long chain)."""
+    parents = np.frombuffer(parents_bytes, dtype=np.int64)
     depth = np.zeros(len(parents), dtype=np.int64)
-    for j, p in enumerate(parents):
+    for j, p in enumerate(parents.tolist()):
         if p >= 0:
             depth[j] = depth[p] + 1
     order = np.argsort(depth, kind="stable")
-    levels = np.split(order, np.cumsum(np.bincount(depth))[:-1])
-    lead = (slice(None),) * (local.ndim - item_dims - 1)
-    out = local.copy()
-    for idx in levels[1:]:
-        out[lead + (idx,)] = mul(out[lead + (parents[idx],)], local[lead + (idx,)])
+    out = []
+    for idx in np.split(order, np.cumsum(np.bincount(depth))[:-1])[1:]:
+        out.append((int(idx[0]), int(parents[idx[0]])) if len(idx) == 1 else (idx, parents[idx]))
     return out
 
 

@@ -115,3 +115,28 @@ def test_parallel_build_reports_each_recipe_as_it_finishes(tmp_path, capsys):
     lines = [json.loads(x) for x in capsys.readouterr().err.splitlines()]
     built = [x for x in lines if x["stage"] == "build"]
     assert len(built) == 2 and all(x["message"].startswith("built ") for x in built)
+
+
+@pytest.mark.slow
+def test_concurrent_builds_into_one_folder_keep_each_others_entries(tmp_path):
+    """Two builds of different recipe sets into one --out-dir at once: the manifest is merged
+    under a lock, so neither run loses the other's entry (both used to read it at the start
+    and write it at the end: the later write dropped the earlier build's recipes)."""
+    import subprocess
+    import sys
+    out = tmp_path / "out"
+    procs = []
+    for k in range(2):
+        src = tmp_path / f"set{k}"
+        src.mkdir()
+        rec = _dolphin_recipe(f"w{k}")
+        for m in rec["models"].values():
+            m["path"] = str(SAMPLES / m["path"])
+        (src / f"w{k}.mix.json").write_text(json.dumps(rec))
+        procs.append(subprocess.Popen([sys.executable, "-m", "skinmixer", "--quiet", "build", str(src), "--out-dir",
+                                       str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True))
+    for p in procs:
+        assert p.wait(timeout=300) == 0, p.stderr.read()
+    manifest = json.loads((out / ".skinmixer-build.json").read_text())
+    assert sorted(manifest) == ["../set0/w0.mix.json", "../set1/w1.mix.json"]
+    assert not [f for f in out.iterdir() if f.name.endswith(".tmp")]

@@ -19,7 +19,7 @@ from ..options import FusionParams
 from .cut import cut_isosurface
 from .field import Samples, blend, grid, model_fields, relations, sample
 from .junction import remesh_junction, split_seam
-from .presence import fusion_region, model_presence
+from .presence import fusion_region, fuzzy_faces, model_presence
 from .preserve import preserved_faces
 from .preview import preview
 from .stitch import cut_loops, keep_reaching, open_lone_loops, stitch
@@ -48,6 +48,7 @@ def fuse(plan, progress=None, params: FusionParams | None = None) -> Surface:
     pres = [model_presence(m, plan.geometry[n], params=params) for n, m in zip(names, models)]
     fused = np.array([plan.skeleton.bind_matrices[j, :3, 3] for j, o in enumerate(plan.origins) if len(o) > 1]).reshape(-1, 3)
     region, h = fusion_region(models, pres, fused, params)
+    fuzzy = sum(int(fuzzy_faces(p).sum()) for p in pres)
     if region is None:
         return _whole_pieces(names, models, pres, h, params, timings, t0)
     pres = [model_presence(m, plan.geometry[n], region, params) for n, m in zip(names, models)]
@@ -82,7 +83,7 @@ def fuse(plan, progress=None, params: FusionParams | None = None) -> Surface:
     out.junction = sample(fields, out.positions)
     lap("birth")
     timings["total"] = time.perf_counter() - t0
-    out.facts.update({"voxel": h, "voxel_nominal": nominal, "grid": list(dims),
+    out.facts.update({"voxel": h, "voxel_nominal": nominal, "grid": list(dims), "fuzzy_faces": fuzzy,
                       "timings_s": {k: round(v, 4) for k, v in timings.items()}})
     return out
 

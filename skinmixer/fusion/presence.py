@@ -173,6 +173,13 @@ def open_close(selected: np.ndarray, tris: np.ndarray, n_vertices: int, allowed:
     return s | closed
 
 
+def fuzzy_faces(p: ModelPresence) -> np.ndarray:
+    """(F,) bool faces that take part in the fusion with presence neither all 0 nor all 1:
+    the paper's blend region (section 6), the most a junction could have to replace."""
+    fp = p.face_presence()
+    return (p.decided < 0) & ~((fp == 1).all(1) | (fp == 0).all(1))
+
+
 def fusion_region(models: list[Model], pres: list[ModelPresence], fused_points: np.ndarray,
                   params: FusionParams) -> tuple[tuple[np.ndarray, np.ndarray] | None, float]:
     """The box the fields are sampled in, and the voxel size h (paper section 6.1).
@@ -191,9 +198,7 @@ def fusion_region(models: list[Model], pres: list[ModelPresence], fused_points: 
     """
     pts = []
     for m, p in zip(models, pres):
-        fp = p.face_presence()
-        fuzzy = (p.decided < 0) & ~((fp == 1).all(1) | (fp == 0).all(1))
-        pts.append(m.mesh.positions[m.mesh.triangles[fuzzy]].reshape(-1, 3))
+        pts.append(m.mesh.positions[m.mesh.triangles[fuzzy_faces(p)]].reshape(-1, 3))
     pts = np.vstack(pts)
     if len(pts) == 0:
         pts = fused_points

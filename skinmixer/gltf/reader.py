@@ -91,7 +91,55 @@ def _model(doc: Document) -> Model:
     clips = read_clips(doc, rig.jindex, rig.fold_trs, geometry.morph_offsets, warn)
     model = Model(Path(doc.path).stem, geometry.mesh, rig.skeleton, geometry.skin, clips, materials)
     _check_finite(doc, model)
+    _check_extent(doc, model)
     return model
+
+
+OUTLIER = 1e4       # a value this many times the model's own extent is corrupt, not art
+
+
+def _check_extent(doc: Document, model: Model):
+    """Finite but absurd: one vertex, joint or keyed translation ten thousand times farther
+    from the mesh's centre than the bulk of its vertices (a flipped exponent bit gives
+    1e38 from a 0.77), or a joint scale beyond 1e4. Every threshold is relative to the
+    model: the distance within which 90 % of the vertices lie."""
+    mesh, sk = model.mesh, model.skeleton
+    if not len(mesh.positions):
+        return
+    centre = np.median(mesh.positions, axis=0)
+    d = np.abs(mesh.positions - centre).max(axis=1)
+    size = float(np.percentile(d, 90))
+    if size <= 0:
+        return
+    limit = OUTLIER * size
+
+    def check(what: str, points: np.ndarray, label, offsets: bool = False):
+        # Positions against the centre; local offsets (translation keys) by their length.
+        far = np.abs(points.reshape(-1, 3) - (0.0 if offsets else centre)).max(axis=1)
+        if offsets:
+            far = far - np.abs(centre).max()
+        if far.size and far.max() > limit:
+            i = int(np.argmax(far))
+            where = "moves" if offsets else "lies"
+            raise GltfError(doc.path, "", f"{what} {label(i)} {where} {far[i]:.3g} from the mesh's centre, "
+                                          f"{far[i] / size:.3g} times the distance within which 90 % of the "
+                                          f"vertices lie (limit {OUTLIER:.0e}): a corrupted value?")
+    check("mesh vertex", mesh.positions, str)
+    check("joint", sk.bind_matrices[:, :3, 3], lambda i: repr(sk.names[i]))
+    check("joint", sk.translations, lambda i: f"{sk.names[i]!r} (its rest translation)", offsets=True)
+    for c in model.clips:
+        for t in c.tracks:
+            if t.path == "translation":
+                check(f"animation {c.name!r}: joint", t.values, lambda i, j=t.joint: f"{sk.names[j]!r} (key {i})",
+                      offsets=True)
+    scales = [("joint", sk.scales, lambda i: repr(sk.names[i]))]
+    scales += [(f"animation {c.name!r}: joint", t.values, lambda i, j=t.joint: f"{sk.names[j]!r} (key {i})")
+               for c in model.clips for t in c.tracks if t.path == "scale"]
+    for what, v, label in scales:
+        big = np.abs(v.reshape(-1, 3)).max(axis=1)
+        if big.size and big.max() > OUTLIER:
+            raise GltfError(doc.path, "", f"{what} {label(int(np.argmax(big)))} has scale {big.max():.3g}, "
+                                          f"beyond the limit of {OUTLIER:.0e}: a corrupted value?")
 
 
 def _check_finite(doc: Document, model: Model):

@@ -23,6 +23,7 @@ LOST_FRACTION = 0.5        # a part keeping under half the vertices it should
 FAR_FIELD = 1e-5           # of the diagonal
 STRETCH_FLOOR = 1.1        # a clip's mesh_stretch above max(this, its source's + STRETCH_MARGIN)
 STRETCH_MARGIN = 0.05
+JUNCTION_RATIO = 10.0      # junction faces over the faces the inputs blend there
 
 
 def _warn(code: str, message: str, **figures) -> dict:
@@ -57,8 +58,8 @@ def contact_warnings(plan) -> list[dict]:
 
 
 def mesh_warnings(plan, surf, model: Model, mesh: dict, provenance=None) -> list[dict]:
-    """``floating_body``, ``fallback_cap``, ``grid_coarsened``, ``buried_junction`` and
-    ``part_mostly_lost`` from the measured ``mesh`` section and the output model
+    """``floating_body``, ``fallback_cap``, ``junction_oversized``, ``grid_coarsened``,
+    ``buried_junction`` and ``part_mostly_lost`` from the measured ``mesh`` section and the output model
     (``provenance``: :func:`.mesh.face_provenance` of it, computed when not given)."""
     out = []
     if mesh.get("bodies", 1) > 1:
@@ -68,6 +69,7 @@ def mesh_warnings(plan, surf, model: Model, mesh: dict, provenance=None) -> list
     if mesh.get("fallback_caps", 0):
         out.append(_warn("fallback_cap", f"{mesh['fallback_caps']} junction loop(s) found no partner and were "
                          "capped with a flat fan", caps=mesh["fallback_caps"]))
+    out += junction_warnings(mesh)
     f = surf.facts
     if f.get("voxel_nominal") and f["voxel"] > 1.001 * f["voxel_nominal"]:
         out.append(_warn("grid_coarsened", f"the fusion grid was coarsened to its cell budget: voxel "
@@ -78,6 +80,19 @@ def mesh_warnings(plan, surf, model: Model, mesh: dict, provenance=None) -> list
         provenance = face_provenance(model.mesh.positions, model.mesh.triangles,
                                      [plan.models[n].mesh for n in surf.models])
     return out + _buried(plan, surf, model, provenance[0]) + _lost(plan, surf, model, *provenance)
+
+
+def junction_warnings(mesh: dict) -> list[dict]:
+    """``junction_oversized``: a junction of more than ``JUNCTION_RATIO`` x as many faces as
+    the inputs' faces it blends (``fuzzy_faces``: presence neither 0 nor 1 in the seam band)
+    - the fusion built far more surface than the seam needs (a junction swallowing half the
+    character, a runaway isosurface)."""
+    j, need = mesh.get("junction_faces", 0), max(mesh.get("fuzzy_faces", 0), 1)
+    if j <= JUNCTION_RATIO * need:
+        return []
+    return [_warn("junction_oversized", f"the junction has {j} faces, {j / need:.3g} x the {need} faces the inputs "
+                  f"blend there (of {mesh.get('faces', 0)} in all): check the joints, the placement "
+                  "(an offset or pose) and the scales", junction_faces=j, fuzzy_faces=need, ratio=j / need)]
 
 
 def _buried(plan, surf, model: Model, fm: np.ndarray) -> list[dict]:

@@ -140,3 +140,44 @@ def test_a_deeply_nested_recipe_is_a_one_line_error(tmp_path, capsys):
     assert main(["plan", str(p)]) == 2
     err = capsys.readouterr().err
     assert "nested too deeply" in err and len(err.splitlines()) == 1
+
+
+def _flip_exponent(raw: bytes, vertex: int = 1200) -> bytes:
+    """The sample humanoid with bit 30 of one vertex's x flipped: 0.77 becomes 2.6e38 (finite,
+    valid glTF; the mix used to exit 0 with a spike to the edge of float range)."""
+    jlen = struct.unpack_from("<I", raw, 12)[0]
+    g = json.loads(raw[20:20 + jlen])
+    acc = g["accessors"][g["meshes"][0]["primitives"][0]["attributes"]["POSITION"]]
+    bv = g["bufferViews"][acc["bufferView"]]
+    at = 28 + jlen + bv.get("byteOffset", 0) + acc.get("byteOffset", 0) + 12 * vertex
+    out = bytearray(raw)
+    struct.pack_into("<I", out, at, struct.unpack_from("<I", out, at)[0] ^ (1 << 30))
+    return bytes(out)
+
+
+def _far_joint(g):
+    """What the fuzz found: a joint's rest translation set to 2^31 (nodes[7] of the humanoid),
+    which sent a seam loop of 4e10 samples into an allocation of 308 GB (exit 1)."""
+    g["nodes"][7]["translation"] = [0, 0, 2 ** 31]
+
+
+def _huge_scale(g):
+    for n in g["nodes"]:
+        if n.get("name") == "calf.l":
+            n["scale"] = [1e5, 1e5, 1e5]
+
+
+@pytest.mark.parametrize("make, msg", [
+    (lambda tmp: (tmp / "h.glb").write_bytes(_flip_exponent((SAMPLES / "humanoid.glb").read_bytes())) and tmp / "h.glb",
+     "mesh vertex 1200 lies 2.6"),
+    (lambda tmp: _humanoid_with(tmp, _far_joint), "(its rest translation) moves 2.15e+09"),
+    (lambda tmp: _humanoid_with(tmp, _huge_scale), "has scale 1e+05"),
+], ids=["flipped exponent", "joint at 2^31", "joint scale 1e5"])
+def test_values_absurd_for_the_model_are_refused(tmp_path, capsys, make, msg):
+    """Finite, valid, and ten thousand times the model's own extent: a one-line exit 2."""
+    p = make(tmp_path)
+    for argv in (["info", str(p)], ["mix", str(p), str(SAMPLES / "quadruped.glb"), "--attach",
+                                     f"{p.stem}:pelvis=quadruped:tail_01", "-o", str(tmp_path / "o.glb")]):
+        assert main(argv) == 2, argv[0]
+        err = capsys.readouterr().err
+        assert msg in err and "a corrupted value?" in err and len(err.splitlines()) == 1, err

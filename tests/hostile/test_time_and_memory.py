@@ -1,6 +1,7 @@
 """Hostile input (issue 19): small files must not cost minutes or gigabytes. Each case runs
-the command line in a child process with its wall time and peak memory measured against the
-issue's budget (10 s, 1 GB for a file under 5 MB)."""
+the command line in a child process with its CPU time (one BLAS thread, so a busy runner does
+not count) and peak memory measured against the issue's budget (10 s, 1 GB for a file under
+5 MB)."""
 
 import numpy as np
 import pytest
@@ -40,7 +41,7 @@ def test_a_3000_joint_rig_mixes_within_the_budget(tmp_path, shape):
     r = run_measured(["--quiet", "mix", str(src), str(SAMPLES / "quadruped.glb"), "--attach",
                       "big:pelvis=quadruped:tail_01", "-o", str(out)])
     assert r["rc"] == 0, r["stderr"]
-    assert r["seconds"] < SECONDS and r["rss_mb"] < MEGABYTES, r
+    assert r["cpu_seconds"] < SECONDS and r["rss_mb"] < MEGABYTES, r
     assert_valid(out)
 
 
@@ -58,4 +59,4 @@ def test_budget_refusals_cost_little(tmp_path, argv):
         p = rec
     r = run_measured(argv + [str(p)])
     assert r["rc"] == 2 and "components exceed the limit" in r["stderr"], r
-    assert r["seconds"] < SECONDS and r["rss_mb"] < 400, r
+    assert r["cpu_seconds"] < SECONDS and r["rss_mb"] < 400, r

@@ -32,6 +32,16 @@ def test_clean_real_mixes_have_no_warnings(name):
     assert mixed(name).report["warnings"] == []
 
 
+def test_an_oversized_junction_warns():
+    """More junction faces than ten times the faces the inputs blend: the warning, with the
+    figures; at or under the ratio, nothing."""
+    from skinmixer.metrics.guards import JUNCTION_RATIO, junction_warnings
+    w = junction_warnings({"junction_faces": 2330, "fuzzy_faces": 200, "faces": 4662})
+    assert [x["code"] for x in w] == ["junction_oversized"] and w[0]["ratio"] > JUNCTION_RATIO
+    assert junction_warnings({"junction_faces": 472, "fuzzy_faces": 70, "faces": 3130}) == []
+    assert junction_warnings({"junction_faces": 0, "faces": 10}) == []
+
+
 def _write(recipe, folder, name):
     path = folder / f"{name}.mix.json"
     path.write_text(json.dumps(dict(recipe, name=name)))
@@ -89,8 +99,10 @@ def test_a_piece_left_floating_by_a_remove_is_said():
 
 
 @pytest.mark.slow
-def test_fan_caps_and_a_lost_part_are_said():
-    assert {"fallback_cap", "part_mostly_lost"} <= set(_codes(mixed_still("robot_centaur").report))
+def test_fan_caps_a_lost_part_and_an_oversized_junction_are_said():
+    """The robot centaur (cesium_man's torso on the quadruped robot): 2,330 junction faces
+    for 200 blended ones, fan caps, the torso mostly lost."""
+    assert {"fallback_cap", "part_mostly_lost", "junction_oversized"} <= set(_codes(mixed_still("robot_centaur").report))
 
 
 @pytest.mark.slow
