@@ -1,6 +1,7 @@
 """The long hostile-input campaign (issue 19), not a test: seeded mutations of every glb in
-sample_assets/ and $SKINMIXER_ASSETS (default ../shared/assets) through ``info``, and of the
-sample humanoid and quadruped through ``mix``.
+sample_assets/ and $SKINMIXER_ASSETS (default ../shared/assets) through ``info``, and of two
+tail grafts (the sample humanoid and quadruped; Quaternius' platformer character and
+velociraptor) through ``mix``, the receiver or the donor mutated.
 
     python benchmarks/fuzz.py [--info 5000] [--mix 500] [--jobs 2] [--keep DIR] [--json OUT]
 
@@ -28,21 +29,29 @@ SECONDS, MEGABYTES = 10.0, 1024.0
 SAMPLES = ROOT / "sample_assets"
 
 
+# Mixes fuzzed: (receiver, donor, attach, extra options); each case mutates one of the two.
+PAIRS = [(SAMPLES / "humanoid.glb", SAMPLES / "quadruped.glb", "humanoid:pelvis=quadruped:tail_01", []),
+         (ASSETS / "quaternius" / "platformer_Character.glb", ASSETS / "quaternius" / "Velociraptor.glb",
+          "platformer_Character:Hips=Velociraptor:Tail1", ["--scale", "Velociraptor=auto"])]
+
+
 def cases(n_info: int, n_mix: int) -> list[dict]:
     inputs = sorted(SAMPLES.glob("*.glb")) + sorted(ASSETS.rglob("*.glb") if ASSETS.is_dir() else [])
     out = [{"cmd": "info", "input": str(inputs[i % len(inputs)]), "seed": i} for i in range(n_info)]
-    for i in range(n_mix):          # the tail graft, with the receiver or the donor mutated
-        out.append({"cmd": "mix", "input": str(SAMPLES / ("humanoid.glb", "quadruped.glb")[i % 2]),
-                    "seed": 1_000_000 + i})
+    pairs = [k for k, p in enumerate(PAIRS) if p[0].exists() and p[1].exists()]
+    for i in range(n_mix):          # a tail graft, with the receiver or the donor mutated
+        pair = pairs[(i // 2) % len(pairs)]
+        out.append({"cmd": "mix", "pair": pair, "input": str(PAIRS[pair][i % 2]), "seed": 1_000_000 + i})
     return out
 
 
 def _argv(case: dict, path: Path, out: Path) -> list[str]:
-    """``path`` is the mutated file, named as the sample it came from."""
+    """``path`` is the mutated file, named as the file it came from, beside its partner."""
     if case["cmd"] == "info":
         return ["--quiet", "info", str(path)]
-    return ["--quiet", "mix", str(path.parent / "humanoid.glb"), str(path.parent / "quadruped.glb"), "--attach",
-            "humanoid:pelvis=quadruped:tail_01", "-o", str(out)]
+    receiver, donor, attach, extra = PAIRS[case["pair"]]
+    return ["--quiet", "mix", str(path.parent / receiver.name), str(path.parent / donor.name), "--attach", attach,
+            "-o", str(out)] + extra
 
 
 def worker(todo: list[dict], tmp: Path):
@@ -56,8 +65,8 @@ def worker(todo: list[dict], tmp: Path):
         print("START", case["seed"], flush=True)
         path = tmp / (Path(case["input"]).name if case["cmd"] == "mix" else "m.glb")
         if case["cmd"] == "mix":                    # the unmutated pair in place first
-            for name in ("humanoid.glb", "quadruped.glb"):
-                (tmp / name).write_bytes((SAMPLES / name).read_bytes())
+            for f in PAIRS[case["pair"]][:2]:
+                (tmp / f.name).write_bytes(f.read_bytes())
         path.write_bytes(mutate(Path(case["input"]).read_bytes(), case["seed"]))
         t = time.perf_counter()
         try:

@@ -43,14 +43,23 @@ def recipe_key(path: Path) -> str:
     return h.hexdigest()
 
 
+_busy = False       # a build worker is inside a recipe (it may hold temporaries)
+
+
 def _worker_signals():
-    """In a build worker, SIGTERM (the parent's terminate) raises, so that a half-written
-    output's temporary is removed on the way out; Ctrl-C is the parent's to handle."""
+    """In a build worker, SIGTERM (the parent's terminate) raises while a recipe runs, so
+    that a half-written output's temporary is removed on the way out, and ends the process
+    at once when idle (raising then, during the interpreter's shutdown, printed a stray
+    traceback); Ctrl-C is the parent's to handle."""
     import signal
     import sys
 
+    def terminate(signum, frame):
+        if _busy:
+            sys.exit(143)
+        os._exit(143)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(143))
+    signal.signal(signal.SIGTERM, terminate)
 
 
 def _rel(path, out: Path) -> str:
@@ -58,7 +67,15 @@ def _rel(path, out: Path) -> str:
 
 
 def _build_one(args) -> dict:
-    path, out_dir = Path(args[0]), Path(args[1])
+    global _busy
+    _busy = True
+    try:
+        return _build_recipe(Path(args[0]), Path(args[1]))
+    finally:
+        _busy = False
+
+
+def _build_recipe(path: Path, out_dir: Path) -> dict:
     from .gltf import to_glb_bytes
     from .outputs import write_together
     from .pipeline import mix

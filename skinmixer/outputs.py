@@ -19,10 +19,32 @@ def write_together(files: dict) -> None:
             umask = os.umask(0)
             os.umask(umask)
             os.chmod(tmp, 0o666 & ~umask)
-        for tmp, path in temps:
-            os.replace(tmp, path)
+        # The renames as one step: SIGINT / SIGTERM wait until all are done (else a signal
+        # between two renames left a glb without its report).
+        blocked = _block_signals()
+        try:
+            for tmp, path in temps:
+                os.replace(tmp, path)
+        finally:
+            _unblock_signals(blocked)
     except BaseException:
         for tmp, _ in temps:
             if os.path.exists(tmp):
                 os.unlink(tmp)
         raise
+
+
+def _block_signals():
+    """Block SIGINT and SIGTERM in this thread; returns what to restore (None where the
+    platform has no signal masks)."""
+    import signal
+    if not hasattr(signal, "pthread_sigmask"):
+        return None
+    return signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+
+
+def _unblock_signals(previous) -> None:
+    """Restore the mask; a signal that came while blocked is delivered now."""
+    import signal
+    if previous is not None:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)

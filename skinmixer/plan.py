@@ -9,6 +9,8 @@ and map every input joint onto S_R with a confidence (section 5).
 
 from __future__ import annotations
 
+import logging
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -22,6 +24,9 @@ from .options import BoneMapOptions
 from .posing import apply_pose, propagate_translations, translate_joints
 from .recipe import GRAFTS, Action, JointRef, Recipe, base_model, check_recipe
 from .transforms import decompose_matrix, invert_affine
+
+log = logging.getLogger("skinmixer")
+PART_PROPORTION = 2.0     # "scale": "auto" matches like parts whose sizes over their heights differ less
 
 
 @dataclass
@@ -81,21 +86,73 @@ def _fusion_node(sk: Skeleton, a: Action) -> int:
 
 
 def prepare_models(rec: Recipe, raw: dict[str, Model]) -> dict[str, Model]:
-    """Normalize, scale (``"auto"``: the first model's height) and pose every input."""
+    """Normalize, scale (``"auto"``: see :func:`auto_scale`) and pose every input."""
     first = next(iter(rec.models))
     out: dict[str, Model] = {}
-    ref_height = None
     for name, spec in rec.models.items():
         m = normalize(raw[name])
         if spec.scale == "auto":
             if name != first:
-                ref_height = ref_height or height(out[first])
-                h = height(m)
-                m = normalize(m, ref_height / h) if h > 0 else m
+                k, why = auto_scale(rec, name, m, out)
+                log.info("scale auto: %s x %.4g (%s)", name, k, why)
+                m = normalize(m, k) if k != 1.0 else m
         elif spec.scale != 1.0:
             m = normalize(m, float(spec.scale))
         out[name] = apply_pose(m, spec.pose)
     return out
+
+
+def auto_scale(rec: Recipe, name: str, model: Model, ready: dict[str, Model]) -> tuple[float, str]:
+    """The factor ``"scale": "auto"`` gives model ``name`` (normalized, unscaled), and why.
+
+    Where ``name`` replaces a part of a model already prepared and both joints name the
+    same kind of part (``Head`` for ``Head``, ``UpperArm.L`` for ``upperarm_r``: the names
+    equal once case, side and digits are set aside), the donated part's size (the diagonal
+    of the vertices weighted mostly to its subtree) is matched to the replaced part's: a
+    T-rex head the size of the head it replaces, not of a T-rex scaled to the human's
+    height - provided the two parts are of like proportion to their bodies (within
+    ``PART_PROPORTION``). Otherwise (an attach, a torso for a neck, a deer's antlered head
+    for a robot's box) the rest-pose heights are matched to the first model's.
+    """
+    first = next(iter(rec.models))
+    h, ref = height(model), height(ready[first])
+    for a in rec.actions:
+        if a.op != "replace" or a.source.model != name or a.target.model not in ready:
+            continue
+        if _part_kind(a.source.joint) != _part_kind(a.target.joint):
+            continue
+        target = ready[a.target.model]
+        mine, theirs = _part_size(model, a.source.joint), _part_size(target, a.target.joint)
+        if mine <= 0 or theirs <= 0 or h <= 0 or height(target) <= 0:
+            continue
+        # Parts of very different proportions to their bodies (a deer's head with its ears
+        # and antlers for a robot's head box) are not the same part: heights decide.
+        proportion = (mine / h) / (theirs / height(target))
+        if max(proportion, 1 / proportion) <= PART_PROPORTION:
+            return theirs / mine, f"its {a.source.joint} matched to the size of {a.target.model}:{a.target.joint}"
+    if h <= 0 or ref <= 0:
+        return 1.0, "no height to match"
+    return ref / h, f"its height matched to {first}'s"
+
+
+def _part_kind(joint: str) -> str:
+    """A joint name without rig prefix, side, digits, case or separators: ``mixamorig:LeftArm``
+    -> ``arm``, ``UpperArm.L`` and ``upperarm_r`` -> ``upperarm``."""
+    n = joint.rsplit(":", 1)[-1].lower()
+    n = re.sub(r"([._\- ](l|r|left|right)|(left|right))$", "", n)
+    n = re.sub(r"^(left|right)|^(l|r)[._\-]", "", n)
+    return re.sub(r"[^a-z]", "", n)
+
+
+def _part_size(model: Model, joint: str, min_vertices: int = 8) -> float:
+    """Diagonal of the rest-pose vertices that weigh over half on ``joint``'s subtree (0 when
+    fewer than ``min_vertices`` do: a part with no mesh of its own)."""
+    from .skinning import pose
+    sk = model.skeleton
+    sub = np.zeros(sk.n_joints, dtype=bool)
+    sub[_subtree(sk.children(), sk.index(joint))] = True
+    p = pose(model)[model.skin.weight_on(sub) > 0.5]
+    return float(np.linalg.norm(np.ptp(p, axis=0))) if len(p) >= min_vertices else 0.0
 
 
 def _positioning_order(rec: Recipe) -> list[str]:

@@ -151,3 +151,32 @@ def test_a_donor_offset_moves_the_grafted_part_only():
     with pytest.raises(RecipeError) as e:
         plan(dog={"offset": [1, 0]})
     assert e.value.field == "models.dog.offset"
+
+
+def _auto(actions):
+    rec = parse_recipe({"models": {"h": {"path": "humanoid.glb"}, "d": {"path": "quadruped.glb", "scale": "auto"}},
+                        "actions": actions}, ROOT / "sample_assets")
+    return rec, load_models(rec)
+
+
+def test_part_kinds_ignore_prefix_side_digits_and_case():
+    from skinmixer.plan import _part_kind
+    assert {_part_kind(n) for n in ("UpperArm.L", "upperarm_r", "upperarm.l", "Left_UpperArm")} == {"upperarm"}
+    assert _part_kind("mixamorig:LeftArm") == _part_kind("arm.R") == "arm"
+    assert _part_kind("Tail1") == _part_kind("tail_01") == "tail" and _part_kind("Neck1") != _part_kind("Abdomen")
+
+
+def test_scale_auto_matches_a_replaced_part_else_the_heights():
+    """"auto" on a replace of like parts (an arm for an arm) sizes the donated part like the
+    part it replaces; on an attach (a tail: the receiver has none) it matches the heights."""
+    from skinmixer.normalize import height, normalize
+    from skinmixer.plan import _part_size, auto_scale, prepare_models
+    rec, raw = _auto([{"op": "replace", "target": "h:upperarm.l", "source": "d:upperarm.l"}])
+    ready = prepare_models(rec, raw)
+    k, why = auto_scale(rec, "d", normalize(raw["d"]), {"h": ready["h"]})
+    assert "matched to the size of h:upperarm.l" in why
+    assert np.isclose(_part_size(ready["d"], "upperarm.l"), _part_size(ready["h"], "upperarm.l"), rtol=1e-6)
+    rec, raw = _auto([{"op": "attach", "target": "h:pelvis", "source": "d:tail_01"}])
+    ready = prepare_models(rec, raw)
+    assert "height matched to h's" in auto_scale(rec, "d", normalize(raw["d"]), {"h": ready["h"]})[1]
+    assert np.isclose(height(ready["d"]), height(ready["h"]), rtol=1e-6)

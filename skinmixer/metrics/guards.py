@@ -32,21 +32,27 @@ def _warn(code: str, message: str, **figures) -> dict:
 
 def scale_warnings(plan) -> list[dict]:
     """``scale_mismatch``: a graft between models whose rest heights differ by more than 3x,
-    with the donor scale that would match them."""
+    with the donor scale that would match them (not for a donor scaled ``"auto"``)."""
     out = []
     for a in plan.recipe.actions:
         if a.source is None:
             continue
         t, s = a.target.model, a.source.model
+        if plan.recipe.models[s].scale == "auto":
+            continue            # chosen by the tool: the heights, or a like part's size
         ht, hs = height(plan.models[t]), height(plan.models[s])
         if ht <= 0 or hs <= 0 or max(ht / hs, hs / ht) <= SCALE_RATIO:
             continue
         spec = plan.recipe.models[s].scale
-        now = 1.0 if spec == "auto" else float(spec)
-        match = now * ht / hs
-        out.append(_warn("scale_mismatch", f"{s} is {hs / ht:.3g} x the height of {t} it is grafted on "
-                         f"(actions[{a.index}]); \"scale\": {match:.3g} on {s} would match them",
-                         model=s, target=t, height_ratio=hs / ht, suggested_scale=match))
+        match = float(spec) * ht / hs
+        r = hs / ht
+        units = next((f" ({u}?)" for k, u in ((100, "centimetres against metres"), (0.01, "metres against "
+                      "centimetres"), (1000, "millimetres against metres"), (2.54, "inches against centimetres"))
+                      if abs(np.log(r / k)) < np.log(1.5) and max(r, 1 / r) > SCALE_RATIO), "")
+        out.append(_warn("scale_mismatch", f"{s} is {r:.3g} x the height of {t} it is grafted on "
+                         f"(actions[{a.index}]){units}; \"scale\": {match:.3g} on {s} (on the command line "
+                         f"--scale {s}={match:.3g}, or --scale {s}=auto) would match them",
+                         model=s, target=t, height_ratio=r, suggested_scale=match))
     return out
 
 

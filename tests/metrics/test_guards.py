@@ -149,3 +149,16 @@ def test_mesh_stretch_warns_beyond_what_the_sources_stretch():
     assert [x["code"] for x in w] == ["mesh_stretch"] and w[0]["clip"] == "x.run"
     for a in mixed_sample("centaur").report["animations"]:
         assert 1.0 <= a["source_mesh_stretch"] and a["mesh_stretch"] <= max(1.1, a["source_mesh_stretch"] + 0.05)
+
+
+def test_a_scale_mismatch_of_a_unit_factor_names_the_units():
+    """A donor 100x the receiver's height reads as centimetres against metres, and the message
+    gives the command-line form of the fix too."""
+    from skinmixer.gltf import read
+    from skinmixer.normalize import height, normalize
+    k = 100 * height(normalize(read(SAMPLES / "humanoid.glb"))) / height(normalize(read(SAMPLES / "quadruped.glb")))
+    rec = _big_dog_tail()
+    rec["models"]["dog"]["scale"] = k
+    w = next(w for w in mix(rec, preview=True).report["warnings"] if w["code"] == "scale_mismatch")
+    assert abs(w["height_ratio"] - 100) < 1e-3 and "(centimetres against metres?)" in w["message"]
+    assert "--scale dog=" in w["message"] and abs(w["suggested_scale"] * 100 - k) < 1e-6 * k
