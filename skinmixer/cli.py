@@ -451,13 +451,24 @@ def main(argv: list[str] | None = None) -> int:
     _configure_logging(args.quiet, args.log_format)
     log = logging.getLogger("skinmixer")
     import signal
+    seen: list[int] = []      # signals of this run: an exception they caused may be rewrapped
 
     def terminate(signum, frame):
+        seen.append(signum)
         raise _Terminated()
+
+    def interrupt(signum, frame):
+        seen.append(signum)
+        raise KeyboardInterrupt()
     try:
         previous = signal.signal(signal.SIGTERM, terminate)
-    except ValueError:        # not the main thread (an embedding host): keep its handler
-        previous = None
+        previous_int = signal.getsignal(signal.SIGINT)
+        if previous_int is signal.default_int_handler:
+            signal.signal(signal.SIGINT, interrupt)
+        else:
+            previous_int = None
+    except ValueError:        # not the main thread (an embedding host): keep its handlers
+        previous = previous_int = None
     try:
         return args.run(args)
     except _Terminated:
@@ -475,6 +486,11 @@ def main(argv: list[str] | None = None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141
     except Exception as e:   # an internal failure: still one line unless --debug
+        if seen:
+            # The signal's exception raised inside a library that turned it into another
+            # (numpy comparing structured arrays gives a TypeError): still the signal.
+            log.error("terminated" if seen[0] == signal.SIGTERM else "interrupted")
+            return 143 if seen[0] == signal.SIGTERM else 130
         if args.debug:
             raise
         log.error("internal error: %s: %s (rerun with --debug for details)", e.__class__.__name__, e)
@@ -482,6 +498,8 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
+        if previous_int is not None:
+            signal.signal(signal.SIGINT, previous_int)
 
 
 if __name__ == "__main__":

@@ -1,6 +1,7 @@
 """Hostile input (issue 19): SIGINT or SIGTERM at a random point of a mix or a build leaves
 only complete outputs: no temporary, no glb without its report, nothing unreadable; the exit
-code is the conventional one (130, 143) or 0 where the run had finished. Four seeded points
+code is the conventional one (130, 143, or death by the signal as the interpreter shuts down)
+or 0 where the run had finished. Four seeded points
 here; benchmarks/signals.py runs fifty."""
 
 import json
@@ -54,8 +55,11 @@ def signalled_run(tmp: Path, kind: str, seed: int) -> dict:
 def check_left(r: dict) -> None:
     """What a signalled run may leave: complete glbs, each with its report."""
     from skinmixer.gltf import read
+    # 130 / 143 from the tool; -N where the signal came as the interpreter shut down after a
+    # finished run (Python restores the default action then: killed by the signal, as a
+    # shell's Ctrl-C expects).
     expected = {signal.SIGINT: 130, signal.SIGTERM: 143}[r["signal"]]
-    assert r["rc"] in (0, expected), r
+    assert r["rc"] in (0, expected, -int(r["signal"])), r
     assert "Traceback" not in r["stderr"] and "internal error" not in r["stderr"], r["stderr"]
     files = sorted(f.name for f in r["out"].iterdir())
     assert not [f for f in files if f.endswith(".tmp")], files
@@ -73,3 +77,23 @@ def check_left(r: dict) -> None:
 @pytest.mark.parametrize("kind, seed", [("mix", 1), ("mix", 2), ("build", 3), ("build", 4)])
 def test_a_signal_at_a_random_point_leaves_only_complete_outputs(tmp_path, kind, seed):
     check_left(signalled_run(tmp_path, kind, seed))
+
+
+@pytest.mark.parametrize("sig, rc", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_signal_rewrapped_by_a_library_is_still_the_signal(monkeypatch, capsys, sig, rc):
+    """numpy turns an exception raised inside its structured-array comparison (where a
+    signal's KeyboardInterrupt can land) into a TypeError; the run still ends as signalled,
+    not as an internal error (found by benchmarks/signals.py: exit 1 on a SIGINT)."""
+    import os
+    import skinmixer.cli as cli
+
+    def swallowed(args):
+        try:
+            os.kill(os.getpid(), sig)
+            time.sleep(1)
+        except BaseException as e:
+            raise TypeError("Cannot compare structured arrays") from e
+    monkeypatch.setattr(cli, "_cmd_info", swallowed)
+    assert cli.main(["info", str(SAMPLES / "humanoid.glb")]) == rc
+    err = capsys.readouterr().err
+    assert ("terminated" if sig == signal.SIGTERM else "interrupted") in err and "internal error" not in err
