@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import igl
+from .geometry import native
 import numpy as np
 
 from .geometry.edges import mean_edge_length
@@ -53,7 +53,7 @@ def part_surface(model: Model, geometry: np.ndarray) -> tuple[np.ndarray, np.nda
     removed = ~corners.any(axis=1)
     if not cut.any() and removed.any() and kept.any():
         used = np.unique(T[kept])
-        d2, _, _ = igl.point_mesh_squared_distance(model.mesh.positions[used], model.mesh.positions, T[removed])
+        d2, _, _ = native.point_mesh_squared_distance(model.mesh.positions[used], model.mesh.positions, T[removed])
         cut[used[d2 <= mean_edge_length(model.mesh.positions, T[kept]) ** 2]] = True
     return T[kept], cut if cut.any() else p
 
@@ -85,7 +85,7 @@ def contact(donor: Model, donor_geometry: np.ndarray, receiver: Model, receiver_
     P = dV[np.nonzero(cut)[0]]
     # The cut, not any point of the part: a sword held low may touch the body while the
     # torso it belongs to hovers above it.
-    d2, _, C = igl.point_mesh_squared_distance(P, rV, rF)
+    d2, _, C = native.point_mesh_squared_distance(P, rV, rF)
     gap = float(np.sqrt(d2.min()))
     if gap <= tolerance * edge or edge <= 0:
         return None
@@ -96,7 +96,7 @@ def contact(donor: Model, donor_geometry: np.ndarray, receiver: Model, receiver_
         reach = 2.0 * gap + np.linalg.norm(np.ptp(P, axis=0))
         ts = np.arange(1, steps + 1) * max(0.5 * edge, reach / steps)
         moved = (P[None, :, :] + ts[:, None, None] * u).reshape(-1, 3)
-        dd, _, _ = igl.point_mesh_squared_distance(moved, rV, rF)
+        dd, _, _ = native.point_mesh_squared_distance(moved, rV, rF)
         hit = np.nonzero((dd.reshape(len(ts), -1) <= edge * edge).any(axis=1))[0]
         if len(hit):
             return Contact(names[0], names[1], gap, (ts[hit[0]] + edge) * u, edge)

@@ -10,7 +10,7 @@ onto the nearest of its target's (or onto its target's surface where the target 
 
 from __future__ import annotations
 
-import igl
+from .geometry import native
 import numpy as np
 
 from .contact import Contact
@@ -50,7 +50,7 @@ def apart_grafts(plan, surf: Surface) -> list[tuple[int, Contact]]:
                 goals = [x.mean(axis=0) for x in theirs]
             else:
                 faces = surf.triangles[surf.face_model == t]
-                _, _, C = igl.point_mesh_squared_distance(c[None], surf.positions, faces)
+                _, _, C = native.point_mesh_squared_distance(c[None], surf.positions, faces)
                 goals = [C[0]]
             for g in goals:
                 if best is None or np.linalg.norm(g - c) < np.linalg.norm(best):

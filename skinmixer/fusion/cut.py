@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import igl
+from ..geometry import native
 import numpy as np
 
 from ..geometry.isosurface import isosurface
@@ -33,7 +33,7 @@ def cut_isosurface(delta: np.ndarray, points: np.ndarray, dims, models, blended_
     PV, PF = preserved_soup(models, blended_keep)
     if not (len(MF) and len(PF)):
         return MV, MF, MV, MF
-    d2, I, _ = igl.point_mesh_squared_distance(MV, PV, PF)
+    d2, I, _ = native.point_mesh_squared_distance(MV, PV, PF)
     facing = (vertex_normals(MV, MF) * face_normals(PV, PF)[I]).sum(axis=1) < 0
     d = np.sqrt(d2)
     SV, SF = trim(MV, MF, np.where(facing, d - params.trim_facing * h, d - params.trim * h))

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import igl
+from ..geometry import native
 import numpy as np
 from scipy.spatial import cKDTree
 
@@ -78,10 +78,10 @@ def sample(fields: list[ModelField], Q: np.ndarray, band: float | None = None) -
         if len(f.F) == 0:
             continue
         if band is None:
-            S, I, C, _ = igl.signed_distance(Q, f.V, f.F, igl.SIGNED_DISTANCE_TYPE_FAST_WINDING_NUMBER)
+            S, I, C, _ = native.signed_distance(Q, f.V, f.F, native.SIGNED_DISTANCE_TYPE_FAST_WINDING_NUMBER)
             near = np.ones(n, dtype=bool)
         else:
-            S, I, C, _ = igl.signed_distance(Q, f.V, f.F, igl.SIGNED_DISTANCE_TYPE_FAST_WINDING_NUMBER,
+            S, I, C, _ = native.signed_distance(Q, f.V, f.F, native.SIGNED_DISTANCE_TYPE_FAST_WINDING_NUMBER,
                                              lower_bound=-band, upper_bound=band)
             near = np.isfinite(S) & (I >= 0) & (I < len(f.F))
         if near.any():
@@ -93,7 +93,7 @@ def sample(fields: list[ModelField], Q: np.ndarray, band: float | None = None) -
             bary[i, near] = bc
         far = ~near
         if far.any():
-            w = igl.fast_winding_number(f.V, f.F, Q[far])
+            w = native.fast_winding_number(f.V, f.F, Q[far])
             dist[i, far] = np.where(w > 0.5, -band, band)
             used = np.unique(f.F)
             _, k = cKDTree(f.V[used]).query(Q[far], workers=-1)

@@ -8,7 +8,7 @@ its triangles paired into quads (consecutive in the face list, as the writer kee
 
 from __future__ import annotations
 
-import igl
+from ..geometry import native
 import numpy as np
 
 from ..geometry.edges import face_edges, weld_by_position
@@ -56,7 +56,7 @@ def remesh_junction(s: Surface, MV: np.ndarray, MF: np.ndarray, h: float, params
         # Onto the blended shape; a cap far from it (an unpaired loop) just relaxes, or
         # everything there would land on one nearest point. Only part of the way: two
         # points whose nearest feature is the same mesh corner must not land on one position.
-        d2, _, C = igl.point_mesh_squared_distance(q, MV, MF)
+        d2, _, C = native.point_mesh_squared_distance(q, MV, MF)
         return np.where((d2 < reach2)[:, None], q + frac * (C - q), q)
 
     RV, RF, _, info = remesh(s.positions[local], JF_local, local < n_pres, junction_sizing(s, h, params),

@@ -8,7 +8,7 @@ behind are dropped. Whole-decided components (props, separate pieces) are kept a
 
 from __future__ import annotations
 
-import igl
+from ..geometry import native
 import numpy as np
 
 from ..geometry.components import face_components
@@ -53,7 +53,7 @@ def preserved_faces(mi: int, models: list[Model], pres: list[ModelPresence], fie
         for j in np.nonzero(linked[mi])[0]:
             other = _kept_side(pres[j])
             if len(other):
-                d2, _, _ = igl.point_mesh_squared_distance(corners, models[j].mesh.positions, other)
+                d2, _, _ = native.point_mesh_squared_distance(corners, models[j].mesh.positions, other)
                 ok[idx] &= (d2.reshape(-1, 3) > (params.meet * h) ** 2).all(axis=1)
     sel = open_close(ok, p.tris, len(p.canon), near) & cand
     return drop_stubs(sel, p, params.stub) | whole

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import igl
+from . import native
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
@@ -53,7 +53,7 @@ def contact_bodies(positions: np.ndarray, triangles: np.ndarray, tol: float) -> 
             continue
         others = near[comp]
         verts = np.unique(triangles[comp == c])
-        d2, idx, _ = igl.point_mesh_squared_distance(positions[verts], positions, triangles[others])
+        d2, idx, _ = native.point_mesh_squared_distance(positions[verts], positions, triangles[others])
         for o in np.unique(comp[others][idx[d2 <= tol * tol]]):
             parent[root(c)] = root(int(o))
     return np.array([root(c) for c in range(n)])[comp]

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import igl
+from . import native
 import numpy as np
 
 
 def isosurface(values: np.ndarray, points: np.ndarray, dims: tuple[int, int, int]) -> tuple[np.ndarray, np.ndarray]:
     """Zero set of a grid field (negative inside) as an outward-oriented triangle mesh."""
-    V, F, _ = igl.marching_cubes(values, points, dims[0], dims[1], dims[2], 0.0)
+    V, F, _ = native.marching_cubes(values, points, dims[0], dims[1], dims[2], 0.0)
     if len(F) == 0:
         return np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64)
     # Merge the duplicate vertices marching cubes emits on shared cube edges.

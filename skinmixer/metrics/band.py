@@ -20,7 +20,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
-import igl
+from ..geometry import native
 import numpy as np
 from scipy.spatial import cKDTree
 
@@ -74,7 +74,7 @@ def input_cut(plan, names: list[str]) -> Cut | None:
             if j != i and kept[j].any() and kept[i].any():
                 used = np.unique(p.tris[kept[i]])
                 w = np.zeros(len(V))
-                w[used] = igl.fast_winding_number(plan.models[m].mesh.positions, pres[j].tris[kept[j]], V[used])
+                w[used] = native.fast_winding_number(plan.models[m].mesh.positions, pres[j].tris[kept[j]], V[used])
                 here.append(isoline_points(V, p.tris[kept[i]], w))
         here = np.vstack(here)
         if len(here):
@@ -94,7 +94,7 @@ def junction_reach(plan, names: list[str], cut: Cut, Q: np.ndarray) -> tuple[np.
     on = np.zeros(len(Q), dtype=bool)
     for n in names:
         m = plan.models[n].mesh
-        d2, _, _ = igl.point_mesh_squared_distance(Q, m.positions, m.triangles)
+        d2, _, _ = native.point_mesh_squared_distance(Q, m.positions, m.triangles)
         on |= np.sqrt(d2) <= 0.5 * length
     return r, on
 
@@ -122,7 +122,7 @@ def seam_band(plan, model: Model, junction: np.ndarray, provenance: tuple[np.nda
         for j, o in enumerate(names):
             if j != i and cut.kept[j].any():
                 om = plan.models[o].mesh
-                far &= igl.fast_winding_number(om.positions, om.triangles[cut.kept[j]], corners.mean(axis=1)) < 0.5
+                far &= native.fast_winding_number(om.positions, om.triangles[cut.kept[j]], corners.mean(axis=1)) < 0.5
         out["kept_far_faces"] += int(far.sum())
         out["kept_far_verbatim"] += int(np.isin(idx[far], face_source[face_model == i]).sum())
     return out

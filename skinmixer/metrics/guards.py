@@ -7,7 +7,7 @@ tests give none; each code has a test with a recipe made to trigger it.
 
 from __future__ import annotations
 
-import igl
+from ..geometry import native
 import numpy as np
 
 from ..geometry.edges import weld_by_position
@@ -114,7 +114,7 @@ def _buried(plan, surf, model: Model, fm: np.ndarray) -> list[dict]:
         F = T[fm == mi]
         if not len(F):
             continue
-        w = igl.fast_winding_number(np.ascontiguousarray(V, dtype=np.float64), np.ascontiguousarray(F), c)
+        w = native.fast_winding_number(np.ascontiguousarray(V, dtype=np.float64), np.ascontiguousarray(F), c)
         inside = float(area[w > BURIED_WINDING].sum() / max(area.sum(), 1e-30))
         if inside > BURIED_FRACTION:
             out.append(_warn("buried_junction", f"{inside:.0%} of the junction lies inside {n}: the seam is hidden "

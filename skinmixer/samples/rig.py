@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import igl
+from ..geometry import native
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import splu
@@ -97,8 +97,8 @@ def heat_weights(V: np.ndarray, F: np.ndarray, rig: Rig, allowed: np.ndarray, ri
     nearest = np.argmin(d, axis=1)
     dmin = np.maximum(d[np.arange(len(V)), nearest], 1e-3 * np.ptp(V, axis=0).max())
     H = 1.0 / dmin ** 2
-    L = igl.cotmatrix(V, F)
-    M = igl.massmatrix(V, F, igl.MASSMATRIX_TYPE_VORONOI)
+    L = native.cotmatrix(V, F)
+    M = native.massmatrix(V, F, native.MASSMATRIX_TYPE_VORONOI)
     A = (-L + M @ sp.diags(H)).tocsc()
     lu = splu(A)
     W = np.zeros((len(V), J))

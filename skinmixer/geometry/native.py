@@ -1,0 +1,78 @@
+"""The libigl calls of the package, each behind a check of its inputs.
+
+libigl's compiled routines trust their arrays: a NaN or infinite coordinate, an index past
+the vertex count or a negative one reads out of bounds or loops (a recipe scale of 1e300 once
+gave SIGSEGV inside ``fast_winding_number``). Every call in skinmixer goes through here, so a
+bad array is a one-line error naming the routine, never a crash. The functions keep
+libigl's signatures and return values.
+"""
+
+from __future__ import annotations
+
+import igl
+import numpy as np
+
+from ..errors import SkinmixerError
+
+
+def _points(name: str, what: str, a) -> np.ndarray:
+    a = np.ascontiguousarray(a, dtype=np.float64)
+    if a.size and not np.isfinite(a).all():
+        raise SkinmixerError(f"{name}: {what} has NaN or infinite values (an overflowing transform or scale?)")
+    return a
+
+
+def _faces(name: str, F, n_vertices: int) -> np.ndarray:
+    F = np.ascontiguousarray(F, dtype=np.int64)
+    if F.size and (F.min() < 0 or F.max() >= n_vertices):
+        raise SkinmixerError(f"{name}: a face index is outside the {n_vertices} vertices")
+    return F
+
+
+def point_mesh_squared_distance(P, V, F):
+    """igl.point_mesh_squared_distance(P (n, 3), V (m, 3), F (k, 3)) -> d2, face, closest."""
+    n = "point_mesh_squared_distance"
+    V = _points(n, "the mesh", V)
+    return igl.point_mesh_squared_distance(_points(n, "the query points", P), V, _faces(n, F, len(V)))
+
+
+def fast_winding_number(V, F, Q):
+    """igl.fast_winding_number(V (m, 3), F (k, 3), Q (n, 3)) -> (n,) winding numbers."""
+    n = "fast_winding_number"
+    V = _points(n, "the mesh", V)
+    return igl.fast_winding_number(V, _faces(n, F, len(V)), _points(n, "the query points", Q))
+
+
+def signed_distance(Q, V, F, *args, **kwargs):
+    """igl.signed_distance(Q (n, 3), V (m, 3), F (k, 3), sign type, lower_bound=, upper_bound=)
+    -> S, I, C, N (bounds finite where given)."""
+    n = "signed_distance"
+    V = _points(n, "the mesh", V)
+    if not all(np.isfinite(v) for v in kwargs.values() if isinstance(v, float)):
+        raise SkinmixerError(f"{n}: a distance bound is NaN or infinite")
+    return igl.signed_distance(_points(n, "the query points", Q), V, _faces(n, F, len(V)), *args, **kwargs)
+
+
+def marching_cubes(values, points, nx: int, ny: int, nz: int, isovalue: float):
+    """igl.marching_cubes(values (nx ny nz,), points (nx ny nz, 3), nx, ny, nz, iso) -> V, F, map."""
+    n = "marching_cubes"
+    values, points = _points(n, "the field", values), _points(n, "the grid", points)
+    if len(values) != nx * ny * nz or len(points) != len(values):
+        raise SkinmixerError(f"{n}: a grid of {nx} x {ny} x {nz} needs as many values and points")
+    return igl.marching_cubes(values, points, nx, ny, nz, isovalue)
+
+
+def cotmatrix(V, F):
+    """igl.cotmatrix(V (m, 3), F (k, 3)) -> (m, m) sparse cotangent Laplacian."""
+    V = _points("cotmatrix", "the mesh", V)
+    return igl.cotmatrix(V, _faces("cotmatrix", F, len(V)))
+
+
+def massmatrix(V, F, kind=igl.MASSMATRIX_TYPE_VORONOI):
+    """igl.massmatrix(V (m, 3), F (k, 3), kind) -> (m, m) sparse mass matrix."""
+    V = _points("massmatrix", "the mesh", V)
+    return igl.massmatrix(V, _faces("massmatrix", F, len(V)), kind)
+
+
+SIGNED_DISTANCE_TYPE_FAST_WINDING_NUMBER = igl.SIGNED_DISTANCE_TYPE_FAST_WINDING_NUMBER
+MASSMATRIX_TYPE_VORONOI = igl.MASSMATRIX_TYPE_VORONOI
