@@ -12,9 +12,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .geometry import native
 import numpy as np
 
+from .geometry import native
 from .geometry.edges import mean_edge_length
 from .model import Model
 

@@ -10,9 +10,9 @@ onto the nearest of its target's (or onto its target's surface where the target 
 
 from __future__ import annotations
 
-from .geometry import native
 import numpy as np
 
+from .geometry import native
 from .contact import Contact
 from .fusion import Surface
 from .geometry.components import contact_bodies

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from ..geometry import native
 import numpy as np
 
+from ..geometry import native
 from ..geometry.isosurface import isosurface
 from ..geometry.normals import face_normals, vertex_normals
 from ..geometry.trim import trim

@@ -18,10 +18,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..geometry import native
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ..geometry import native
 from ..geometry.barycentric import barycentric
 from ..recipe import GRAFTS
 from .presence import ModelPresence

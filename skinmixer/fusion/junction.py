@@ -8,9 +8,9 @@ its triangles paired into quads (consecutive in the face list, as the writer kee
 
 from __future__ import annotations
 
-from ..geometry import native
 import numpy as np
 
+from ..geometry import native
 from ..geometry.edges import face_edges, weld_by_position
 from ..geometry.quads import pair_quads
 from ..geometry.remesh import remesh

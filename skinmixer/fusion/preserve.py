@@ -8,9 +8,9 @@ behind are dropped. Whole-decided components (props, separate pieces) are kept a
 
 from __future__ import annotations
 
-from ..geometry import native
 import numpy as np
 
+from ..geometry import native
 from ..geometry.components import face_components
 from ..model import Model
 from ..options import FusionParams

@@ -15,10 +15,17 @@ def face_components(triangles: np.ndarray, n_vertices: int) -> np.ndarray:
     f = triangles.shape[0]
     if f == 0:
         return np.zeros(0, dtype=np.int64)
-    rows = np.repeat(np.arange(f), 3)
-    g = sp.coo_matrix((np.ones(3 * f), (rows, triangles.ravel())), shape=(f, n_vertices)).tocsr()
-    _, labels = connected_components(g @ g.T, directed=False)
-    return labels.astype(np.int64)
+    # Components of the vertex graph (two edges per face: O(F), not the faces x faces
+    # product), read at each face's first corner, numbered by their first face.
+    t = np.asarray(triangles, dtype=np.int64)
+    rows, cols = np.concatenate([t[:, 0], t[:, 0]]), np.concatenate([t[:, 1], t[:, 2]])
+    g = sp.coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(n_vertices, n_vertices)).tocsr()
+    _, vertex_label = connected_components(g, directed=False)
+    labels = vertex_label[t[:, 0]]
+    _, first = np.unique(labels, return_index=True)
+    rank = np.empty(int(labels.max()) + 1, dtype=np.int64)
+    rank[labels[np.sort(first)]] = np.arange(len(first))
+    return rank[labels]
 
 
 def contact_bodies(positions: np.ndarray, triangles: np.ndarray, tol: float) -> np.ndarray:
@@ -45,15 +52,28 @@ def contact_bodies(positions: np.ndarray, triangles: np.ndarray, tol: float) -> 
     hi = np.full((n, 3), -np.inf)
     np.minimum.at(lo, comp, corners.min(axis=1))
     np.maximum.at(hi, comp, corners.max(axis=1))
+    fmin, fmax = corners.min(axis=1), corners.max(axis=1)          # (F, 3) each face's box
+    order = np.argsort(comp, kind="stable")                     # faces grouped by piece
+    start = np.searchsorted(comp[order], np.arange(n + 1))
     for c in range(n):
-        # Only pieces whose boxes come within tol can touch this one.
+        # Only pieces whose boxes come within tol can touch this one; of those, only the
+        # faces whose boxes come within tol of this piece's box, and only this piece's
+        # vertices within tol of those faces' box: the same contacts, far fewer distances
+        # on a dense mesh.
         near = ((lo <= hi[c] + tol) & (hi >= lo[c] - tol)).all(axis=1)
         near[c] = False
         if not near.any():
             continue
-        others = near[comp]
-        verts = np.unique(triangles[comp == c])
-        d2, idx, _ = native.point_mesh_squared_distance(positions[verts], positions, triangles[others])
-        for o in np.unique(comp[others][idx[d2 <= tol * tol]]):
+        faces = np.concatenate([order[start[o]:start[o + 1]] for o in np.nonzero(near)[0]])
+        faces = np.sort(faces[(fmin[faces] <= hi[c] + tol).all(axis=1) & (fmax[faces] >= lo[c] - tol).all(axis=1)])
+        if not len(faces):
+            continue
+        p = positions[np.unique(triangles[order[start[c]:start[c + 1]]])]
+        box_lo, box_hi = fmin[faces].min(axis=0) - tol, fmax[faces].max(axis=0) + tol
+        p = p[((p >= box_lo) & (p <= box_hi)).all(axis=1)]
+        if not len(p):
+            continue
+        d2, idx, _ = native.point_mesh_squared_distance(p, positions, triangles[faces])
+        for o in np.unique(comp[faces][idx[d2 <= tol * tol]]):
             parent[root(c)] = root(int(o))
     return np.array([root(c) for c in range(n)])[comp]

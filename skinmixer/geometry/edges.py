@@ -18,16 +18,31 @@ def face_edges(F: np.ndarray, sort: bool = False) -> np.ndarray:
     return np.sort(e, axis=1) if sort else e
 
 
+def unique_pairs(e: np.ndarray, return_inverse: bool = False, return_counts: bool = False):
+    """``np.unique(e, axis=0)`` for (n, 2) non-negative integer pairs, several times faster
+    (one int64 key per pair, a 1-D unique), in the same lexicographic order.
+
+    Returns the unique pairs (u, 2) int64, then the (n,) inverse and the (u,) counts where
+    asked, as np.unique does."""
+    e = np.asarray(e, dtype=np.int64).reshape(-1, 2)
+    n = int(e.max()) + 1 if len(e) else 1
+    out = np.unique(e[:, 0] * n + e[:, 1], return_inverse=return_inverse, return_counts=return_counts)
+    keys, rest = (out[0], out[1:]) if isinstance(out, tuple) else (out, ())
+    pairs = np.stack([keys // n, keys % n], axis=1)
+    return (pairs, *[r.reshape(-1) for r in rest]) if rest else pairs
+
+
 def edge_counts(F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Undirected edges (E, 2), sorted, and how many triangles use each (E,)."""
-    edges, counts = np.unique(face_edges(F, sort=True), axis=0, return_counts=True)
-    return edges, counts
+    return unique_pairs(face_edges(F, sort=True), return_counts=True)
 
 
 def weld_by_position(V: np.ndarray) -> np.ndarray:
     """(V,) int64 canonical index per vertex: vertices with identical positions share the
     index of the first of them."""
-    _, first, inverse = np.unique(V, axis=0, return_index=True, return_inverse=True)
+    V = np.ascontiguousarray(V, dtype=np.float64) + 0.0          # -0.0 and 0.0 are one position
+    rows = V.view(np.dtype((np.void, V.dtype.itemsize * V.shape[1]))).ravel() if V.ndim == 2 and len(V) else V
+    _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
     return first[inverse.reshape(-1)].astype(np.int64)
 
 

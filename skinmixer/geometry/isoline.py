@@ -11,11 +11,11 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
-from .edges import face_edges
+from .edges import face_edges, unique_pairs
 
 
 def _edges(F: np.ndarray) -> np.ndarray:
-    return np.unique(face_edges(F, sort=True), axis=0)
+    return unique_pairs(face_edges(F, sort=True))
 
 
 def isoline_points(V: np.ndarray, F: np.ndarray, f: np.ndarray, level: float = 0.5) -> np.ndarray:

@@ -37,16 +37,29 @@ def border_loops(triangles: np.ndarray) -> list[np.ndarray]:
     Open chains (non-manifold input) are returned as they are.
     """
     t = np.asarray(triangles, dtype=np.int64)
+    if not len(t):
+        return []
     he = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
     face = np.tile(np.arange(len(t)), 3)
-    nxt_in_face = {}
-    for (a, b), f in zip(map(tuple, he.tolist()), face.tolist()):
-        nxt_in_face[(a, b)] = f
-    border = [(a, b) for (a, b) in nxt_in_face if (b, a) not in nxt_in_face]
-    bset = set(border)
-    if not border:
+    # Which half-edges have no twin, on int64 keys over the whole mesh at once; only the
+    # faces touching a border vertex (all that the walk below can visit) go into Python.
+    n = int(t.max()) + 1
+    keys = np.sort(he[:, 0] * n + he[:, 1])
+    twin = he[:, 1] * n + he[:, 0]
+    at = np.minimum(np.searchsorted(keys, twin), len(keys) - 1)
+    is_border = keys[at] != twin
+    if not is_border.any():
         return []
-    tri = t.tolist()
+    on_border = np.zeros(n, dtype=bool)
+    on_border[he[is_border]] = True
+    near = on_border[t].any(axis=1)
+    rows = np.nonzero(near[face])[0]
+    nxt_in_face = {}
+    for (a, b), f in zip(map(tuple, he[rows].tolist()), face[rows].tolist()):
+        nxt_in_face[(a, b)] = f
+    border = list(dict.fromkeys(map(tuple, he[is_border].tolist())))     # in half-edge order, once each
+    bset = set(border)
+    tri = dict(zip(np.nonzero(near)[0].tolist(), t[near].tolist()))
 
     def leaving(f, v):
         """The half-edge of face f that leaves vertex v."""

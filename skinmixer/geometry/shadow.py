@@ -6,7 +6,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
-from .edges import edge_counts, face_edges
+from .edges import edge_counts, face_edges, unique_pairs
 from .loops import border_loops
 
 
@@ -78,7 +78,7 @@ def shadow(V: np.ndarray, F: np.ndarray, loop: np.ndarray, reach: float, margin:
     idx, depth = idx[nearest], depth[nearest]
     # Edge-connected patches of the faces under the loop; the nearest to its plane wins.
     e = face_edges(F[idx], sort=True)
-    _, inv = np.unique(e, axis=0, return_inverse=True)
+    _, inv = unique_pairs(e, return_inverse=True)
     inv = inv.reshape(-1)
     inc = sp.coo_matrix((np.ones(len(inv)), (np.repeat(np.arange(len(idx)), 3), inv)),
                         shape=(len(idx), inv.max() + 1)).tocsr()
@@ -88,7 +88,7 @@ def shadow(V: np.ndarray, F: np.ndarray, loop: np.ndarray, reach: float, margin:
     patch[idx[lab == best]] = True
     # Fill notches and pinholes: add faces sharing two or more edges with the patch.
     all_e = face_edges(F, sort=True)
-    _, einv = np.unique(all_e, axis=0, return_inverse=True)
+    _, einv = unique_pairs(all_e, return_inverse=True)
     einv = einv.reshape(-1, 3)
     for _ in range(4):
         in_patch = np.zeros(einv.max() + 1, dtype=np.int64)

@@ -21,6 +21,10 @@ def part_tops(parents: np.ndarray, driven: np.ndarray) -> np.ndarray:
     return top
 
 
+MAX_VERTICES = 20_000     # far-field check: more vertices than this are sampled, per part
+MAX_EDGES = 65_536        # mesh stretch: more edges than this are sampled
+
+
 def far_field_error(model: Model, clip: Clip, src: Model, src_clip: Clip, source_joint: np.ndarray,
                     vertices: np.ndarray, source_vertices: np.ndarray, diagonal: float, samples: int = 6) -> float:
     """Contract 3's far-field error of an output clip driven by ``src_clip`` of ``src``.
@@ -45,6 +49,18 @@ def far_field_error(model: Model, clip: Clip, src: Model, src_clip: Clip, source
     ok = (first >= 0) & ((tops == first[:, None]) | (w <= 0)).all(axis=1)
     if not ok.any():
         return 0.0
+    n_ok = int(ok.sum())
+    if n_ok > MAX_VERTICES:
+        # A dense mesh: every step-th vertex of each part (all parts kept, each evenly
+        # sampled). A copied part that does not move as in its source is off at most of its
+        # vertices, not at a lone one, so the sample finds it; the error is float noise
+        # otherwise.
+        step = -(-n_ok // MAX_VERTICES)
+        idx = np.nonzero(ok)[0]
+        sample = np.zeros(len(ok), dtype=bool)
+        for top_k in np.unique(first[idx]):
+            sample[idx[first[idx] == top_k][::step]] = True
+        ok = sample
     times = clip.tracks[0].times if clip.tracks else np.array([0.0])
     t = times[:: max(1, len(times) // samples)]
     A = poses(model, clip, t, vertices=vertices[ok])
@@ -98,8 +114,8 @@ def jitter_ratio(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: f
 
 def stretch_edges(model: Model) -> np.ndarray:
     """(E, 2) the mesh's edges after welding, zero-length ones left out (for :func:`mesh_stretch`)."""
-    from ..geometry.edges import face_edges, weld_by_position
-    e = np.unique(face_edges(weld_by_position(model.mesh.positions)[model.mesh.triangles], sort=True), axis=0)
+    from ..geometry.edges import edge_counts, weld_by_position
+    e = edge_counts(weld_by_position(model.mesh.positions)[model.mesh.triangles])[0]
     rest = np.linalg.norm(model.mesh.positions[e[:, 0]] - model.mesh.positions[e[:, 1]], axis=1)
     return e[rest > 1e-9 * max(rest.max(initial=0.0), 1e-300)]
 
@@ -112,10 +128,16 @@ def mesh_stretch(model: Model, clip: Clip, samples: int = 8, edges: np.ndarray |
     e = stretch_edges(model) if edges is None else edges
     if not len(e) or not clip.tracks:
         return 1.0
+    if len(e) > MAX_EDGES:
+        # A dense mesh: every step-th edge (in vertex order, so spread over the whole
+        # mesh); a 99.5th percentile over 65k edges is as good an estimate as over all.
+        e = e[::-(-len(e) // MAX_EDGES)]
+    verts, local = np.unique(e, return_inverse=True)
+    local = local.reshape(-1, 2)
     rest = np.linalg.norm(model.mesh.positions[e[:, 0]] - model.mesh.positions[e[:, 1]], axis=1)
     t0, t1 = clip.start, clip.end
-    P = poses(model, clip, np.linspace(t0, t1, samples) if t1 > t0 else [t0])
-    ratio = np.linalg.norm(P[:, e[:, 0]] - P[:, e[:, 1]], axis=2) / rest
+    P = poses(model, clip, np.linspace(t0, t1, samples) if t1 > t0 else [t0], vertices=verts)
+    ratio = np.linalg.norm(P[:, local[:, 0]] - P[:, local[:, 1]], axis=2) / rest
     return float(np.percentile(ratio, 99.5, axis=1).max())
 
 

@@ -20,10 +20,10 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
-from ..geometry import native
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ..geometry import native
 from ..fusion.presence import model_presence
 from ..fusion.preserve import drop_stubs
 from ..geometry.isoline import isoline_points, vertex_edge_length
@@ -53,6 +53,19 @@ class Cut:
         best = np.argmin(r, axis=1)
         rows = np.arange(len(Q))
         return r[rows, best], self.scale[i[rows, best]]
+
+
+    def farther_than(self, Q: np.ndarray, edges: float) -> np.ndarray:
+        """(q,) bool: is each point of Q (q, 3) more than ``edges`` local edge lengths from
+        the cut (:meth:`edges_away` > ``edges``)? The same answer at a fraction of the cost
+        on a dense mesh: the nearest cut point over the largest edge length bounds every
+        ratio from below, so only the points that bound does not settle are asked in full."""
+        d1, _ = cKDTree(self.points).query(Q, k=1)
+        out = d1 / max(float(self.scale.max()), 1e-12) > edges
+        ask = np.nonzero(~out)[0]
+        if len(ask):
+            out[ask] = self.edges_away(Q[ask])[0] > edges
+        return out
 
 
 def input_cut(plan, names: list[str]) -> Cut | None:
@@ -118,7 +131,7 @@ def seam_band(plan, model: Model, junction: np.ndarray, provenance: tuple[np.nda
         m = plan.models[n].mesh
         idx = np.nonzero(cut.kept[i])[0]
         corners = m.positions[m.triangles[idx]]
-        far = (cut.edges_away(corners.reshape(-1, 3))[0].reshape(-1, 3) > width + 1).all(axis=1)
+        far = cut.farther_than(corners.reshape(-1, 3), width + 1).reshape(-1, 3).all(axis=1)
         for j, o in enumerate(names):
             if j != i and cut.kept[j].any():
                 om = plan.models[o].mesh

@@ -7,9 +7,9 @@ tests give none; each code has a test with a recipe made to trigger it.
 
 from __future__ import annotations
 
-from ..geometry import native
 import numpy as np
 
+from ..geometry import native
 from ..geometry.edges import weld_by_position
 from ..geometry.normals import face_areas_normals
 from ..model import Model

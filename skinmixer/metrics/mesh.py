@@ -63,6 +63,14 @@ def _edge_keys(P: np.ndarray, edges: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(pair).view(np.dtype((np.void, 24))).ravel()
 
 
+def _member(sorted_keys: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """(k,) bool: is each of ``q`` in the sorted array ``sorted_keys``?"""
+    if not len(sorted_keys):
+        return np.zeros(len(q), dtype=bool)
+    at = np.minimum(np.searchsorted(sorted_keys, q), len(sorted_keys) - 1)
+    return sorted_keys[at] == q
+
+
 def _input_topology(inputs: list[Mesh], face_model: np.ndarray, face_source: np.ndarray) -> dict:
     """Non-manifold edges, border loops (and how many survive whole) and border edges of
     the inputs, after welding each by position."""
@@ -74,16 +82,20 @@ def _input_topology(inputs: list[Mesh], face_model: np.ndarray, face_source: np.
         border.append(_edge_keys(m.positions, e_in[c == 1]))
         loops = border_loops(tris)
         loops_in += len(loops)
-        # An input border loop survives when every one of its edges is on a preserved face.
+        # An input border loop survives when every one of its edges is on a preserved face
+        # (edges as int64 keys, sorted: membership by binary search, not sets of tuples).
+        n = len(m.positions)
         kept = tris[face_source[face_model == mi]]
-        kept_edges = {tuple(e) for e in face_edges(kept, sort=True).tolist()}
-        in_edges = {tuple(e) for e in e_in.tolist()}
+        kept_keys = np.unique(face_edges(kept, sort=True).astype(np.int64) @ np.array([n, 1]))
+        in_keys = e_in[:, 0] * n + e_in[:, 1]
+        kept_verts = np.zeros(n, dtype=bool)
+        kept_verts[kept.ravel()] = True
         for loop in loops:
             # An open chain (non-manifold input) or a one-vertex pinch has closing "edges"
             # that are no edges: only its real edges must all be kept.
-            ring = [tuple(e) for e in np.sort(np.stack([loop, np.roll(loop, -1)], axis=1), axis=1).tolist()]
-            real = [e for e in ring if e in in_edges]
-            surviving += all(e in kept_edges for e in real) if real else bool(set(loop.tolist()) & set(kept.ravel().tolist()))
+            ring = np.sort(np.stack([loop, np.roll(loop, -1)], axis=1), axis=1)
+            real = (ring[:, 0] * n + ring[:, 1])[_member(in_keys, ring[:, 0] * n + ring[:, 1])]
+            surviving += bool(_member(kept_keys, real).all()) if len(real) else bool(kept_verts[loop].any())
     return {"non_manifold": nm, "loops": loops_in, "surviving": surviving,
             "border": np.concatenate(border) if border else np.zeros(0, dtype=np.dtype((np.void, 24)))}
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..model import Model, Skin
+from ..geometry.edges import unique_pairs
 from ..transfer import cap_weights, remap_skin
 from .mesh import face_provenance
 
@@ -34,7 +35,7 @@ def weight_metrics(model: Model, inputs: dict[str, Model] | None = None, bone_ma
         if not len(faces):
             continue
         # Each (output vertex, source vertex) corner pair once.
-        pairs = np.unique(np.stack([T[faces].ravel(), inputs[n].mesh.triangles[fs[faces]].ravel()], axis=1), axis=0)
+        pairs = unique_pairs(np.stack([T[faces].ravel(), inputs[n].mesh.triangles[fs[faces]].ravel()], axis=1))
         mine, theirs = pairs[:, 0], pairs[:, 1]
         src = inputs[n].skin
         # The source's weights through the bone map, cut to the output's influence count.

@@ -13,11 +13,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from ..geometry import native
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
+from ..geometry import native
 from ..model import Clip, Skeleton, Skin, Track
 from ..transforms import euler_to_quat, quat_normalize
 
