@@ -4,7 +4,10 @@ fresh process with every clip completed; per-stage seconds, the surface stage's 
 RSS, and what must not change with density (open seam edges, fan caps, far field, the
 junction's area).
 
-    python benchmarks/bench_scale.py [--levels 0 1 2 3] [--work DIR] [--markdown]
+    python benchmarks/bench_scale.py [--levels 0 1 2 3] [--work DIR] [--markdown] [--root CHECKOUT]
+
+``--root`` measures another checkout of skinmixer (e.g. a ``git worktree`` of an older
+commit) on the same inputs, for before / after ratios on one machine.
 
 Needs ../shared/assets (or $SKINMIXER_ASSETS).
 """
@@ -51,18 +54,18 @@ def densified(work: Path, name: str, level: int) -> Path:
     return out
 
 
-def run(level: int, work: Path) -> dict:
+def run(level: int, work: Path, root: Path = ROOT) -> dict:
     recipe = {"name": "centaur", "animations": "all",
               "models": {"fox": {"path": str(densified(work, "fox", level)), "scale": 0.01},
                          "human": {"path": str(densified(work, "mannequiny", level))}},
               "actions": [{"op": "replace", "target": "fox:b_Neck_04", "source": "human:spine_01"}]}
-    out = subprocess.run([sys.executable, "-c", CHILD.format(root=str(ROOT)), json.dumps(recipe)],
+    out = subprocess.run([sys.executable, "-c", CHILD.format(root=str(root)), json.dumps(recipe)],
                          capture_output=True, text=True, check=True)
     r = json.loads(out.stdout.strip().splitlines()[-1])
     from_file = densified(work, "mannequiny", level)
     t = time.perf_counter()
     subprocess.run([sys.executable, "-m", "skinmixer", "info", str(from_file)], capture_output=True, check=True,
-                   cwd=str(ROOT))
+                   cwd=str(root))
     r["info_s"] = time.perf_counter() - t
     return r
 
@@ -72,13 +75,14 @@ def main():
     ap.add_argument("--levels", type=int, nargs="*", default=[0, 1, 2, 3])
     ap.add_argument("--work", type=Path, help="keep the densified inputs here (default: a temporary folder)")
     ap.add_argument("--markdown", action="store_true", help="print the table as markdown")
+    ap.add_argument("--root", type=Path, default=ROOT, help="the skinmixer checkout to measure (default: this one)")
     a = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         work = a.work or Path(tmp)
         work.mkdir(parents=True, exist_ok=True)
         rows = []
         for level in a.levels:
-            r = run(level, work)
+            r = run(level, work, a.root.resolve())
             r["density"] = f"{4 ** level}x"
             rows.append(r)
             print(json.dumps(r), flush=True)

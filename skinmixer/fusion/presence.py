@@ -17,7 +17,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..geometry.components import face_components
-from ..geometry.edges import face_edges, mean_edge_length, weld_by_position
+from ..geometry.edges import face_edges, mean_edge_length, unique_pairs, weld_by_position
 from ..geometry.isoline import isoline_distance, vertex_edge_length
 from ..model import Model
 from ..options import FusionParams
@@ -125,8 +125,9 @@ def narrow_presence(p: np.ndarray, tris: np.ndarray, positions: np.ndarray, widt
     p : (V,) smoothed presence; tris : (F, 3) welded triangles; positions : (V, 3)
     width : band half-width in local edge lengths
     """
-    scale = width * vertex_edge_length(positions, tris)
-    d, entry = isoline_distance(positions, tris, p, 0.5, limit=float(scale.max()) if len(scale) else 0.0)
+    edges = unique_pairs(face_edges(tris, sort=True))
+    scale = width * vertex_edge_length(positions, tris, edges)
+    d, entry = isoline_distance(positions, tris, p, 0.5, limit=float(scale.max()) if len(scale) else 0.0, edges=edges)
     scale = scale[entry]              # the edge length where the path leaves the line
     kept = p >= 0.5
     with np.errstate(divide="ignore", invalid="ignore"):

@@ -30,9 +30,10 @@ def isoline_points(V: np.ndarray, F: np.ndarray, f: np.ndarray, level: float = 0
     return np.vstack([pts, V[on]])
 
 
-def vertex_edge_length(V: np.ndarray, F: np.ndarray) -> np.ndarray:
-    """(n,) mean length of the edges at each vertex of ``F`` (0 where none)."""
-    e = _edges(F)
+def vertex_edge_length(V: np.ndarray, F: np.ndarray, edges: np.ndarray | None = None) -> np.ndarray:
+    """(n,) mean length of the edges at each vertex of ``F`` (0 where none); ``edges``: the
+    unique edges of F when already known."""
+    e = _edges(F) if edges is None else edges
     length = np.linalg.norm(V[e[:, 0]] - V[e[:, 1]], axis=1)
     n = len(V)
     total = np.bincount(e.ravel(), weights=np.repeat(length, 2), minlength=n)
@@ -41,7 +42,7 @@ def vertex_edge_length(V: np.ndarray, F: np.ndarray) -> np.ndarray:
 
 
 def isoline_distance(V: np.ndarray, F: np.ndarray, f: np.ndarray, level: float = 0.5,
-                     limit: float = np.inf) -> tuple[np.ndarray, np.ndarray]:
+                     limit: float = np.inf, edges: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Distance from every vertex to the ``level`` line of ``f`` (n,), along the edges of
     ``F`` (m, 3): Dijkstra from the crossing points, each entering the graph at its edge's
     two ends with the part of the edge between.
@@ -50,10 +51,11 @@ def isoline_distance(V: np.ndarray, F: np.ndarray, f: np.ndarray, level: float =
     -------
     (n,) distance, ``inf`` beyond ``limit`` and where the line is not reachable (a piece
     that never crosses the level); (n,) int the vertex where each one's shortest path
-    enters the graph (an end of a crossing edge; the vertex itself where unreached)
+    enters the graph (an end of a crossing edge; the vertex itself where unreached).
+    ``edges``: the unique edges of F when already known.
     """
     n = len(V)
-    e = _edges(F)
+    e = _edges(F) if edges is None else edges
     length = np.linalg.norm(V[e[:, 0]] - V[e[:, 1]], axis=1)
     a, b = f[e[:, 0]] - level, f[e[:, 1]] - level
     cross = a * b < 0
@@ -66,14 +68,16 @@ def isoline_distance(V: np.ndarray, F: np.ndarray, f: np.ndarray, level: float =
     w = np.maximum(np.concatenate([t * length[cross], (1 - t) * length[cross], np.zeros(len(on))]), tiny)
     if not len(src):
         return np.full(n, np.inf), np.arange(n)
-    rows = np.concatenate([e[:, 0], e[:, 1], np.full(len(src), n)])
-    cols = np.concatenate([e[:, 1], e[:, 0], src])
-    data = np.concatenate([np.maximum(length, tiny), np.maximum(length, tiny), w])
-    # Duplicate entries would be summed by the sparse constructor; keep the shortest link.
-    order = np.lexsort((data, cols, rows))
-    rows, cols, data = rows[order], cols[order], data[order]
-    first = np.r_[True, (rows[1:] != rows[:-1]) | (cols[1:] != cols[:-1])]
-    G = sp.csr_matrix((data[first], (rows[first], cols[first])), shape=(n + 1, n + 1))
+    # Duplicate entries would be summed by the sparse constructor: the mesh edges are unique
+    # already (both directions of each), only the super-source's links can repeat (a vertex
+    # at the end of two crossing edges); keep the shortest of those.
+    order = np.lexsort((w, src))
+    src, w = src[order], w[order]
+    first = np.r_[True, src[1:] != src[:-1]]
+    rows = np.concatenate([e[:, 0], e[:, 1], np.full(int(first.sum()), n)])
+    cols = np.concatenate([e[:, 1], e[:, 0], src[first]])
+    data = np.concatenate([np.maximum(length, tiny), np.maximum(length, tiny), w[first]])
+    G = sp.csr_matrix((data, (rows, cols)), shape=(n + 1, n + 1))
     d, pred = dijkstra(G, directed=True, indices=n, limit=limit, return_predecessors=True)
     pred = pred[:n]
     entry = np.where((pred < 0) | (pred == n), np.arange(n), pred)
