@@ -271,6 +271,7 @@ def complete_animations(plan: Plan, fps: int = FPS) -> list[Clip]:
     sel = plan.recipe.animations
     out = []
     candidates: dict = {}
+    check_budget(plan, fps)
     for name in plan.order:
         for clip in plan.models[name].clips:
             if sel == "none":
@@ -279,6 +280,26 @@ def complete_animations(plan: Plan, fps: int = FPS) -> list[Clip]:
                 continue
             out.append(transfer_clip(plan, name, clip, fps, candidates))
     return out
+
+
+def check_budget(plan: Plan, fps: int = FPS) -> None:
+    """Every clip of every input is resampled (as a clip of its own or as candidate frames),
+    at ``fps`` for all the joints of its model and of the output: refuse, before any work,
+    a clip whose frames x joints pass the ``frame_joints`` budget (a 200 KB file with one
+    key at an hour took a minute and 3 GB)."""
+    from .errors import SkinmixerError
+    from .limits import limit, over
+    if plan.recipe.animations == "none":
+        return
+    for name in plan.order:
+        m = plan.models[name]
+        joints = max(m.skeleton.n_joints, plan.skeleton.n_joints)
+        for c in m.clips:
+            cost = len(frame_times(c, fps)) * joints
+            if cost > limit("frame_joints"):
+                raise SkinmixerError(f"{name}: clip {c.name!r} ({c.duration:.4g} s) is {len(frame_times(c, fps))} "
+                                     f"frames at {fps} fps x {joints} joints = {cost} frame-joints, over "
+                                     f"{over('frame_joints')}; or leave it out with \"animations\"")
 
 
 # -- completion ----------------------------------------------------------------------------------

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .animation import carry_morph_tracks, complete_animations
+from .animation import carry_morph_tracks, check_budget, complete_animations
 from .errors import GltfError
 from .fusion import Surface, fuse
 from .fusion import preview as surface_preview
@@ -118,6 +118,7 @@ def mix(recipe, stage=None, preview: bool = False, progress=None) -> Result:
     done("load", t)
     t = time.perf_counter()
     plan = make_plan(rec, raw)
+    check_budget(plan)               # before the fusion: a clip too long for the budget fails fast
     done("plan", t)
     t = time.perf_counter()
     surf = surface_preview(plan) if preview else fuse(plan, progress)

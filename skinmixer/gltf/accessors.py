@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from .document import Document
+from ..limits import limit, over
 
 COMPONENTS = {  # componentType -> (numpy dtype, byte size)
     5120: (np.int8, 1), 5121: (np.uint8, 1), 5122: (np.int16, 2),
@@ -20,8 +21,6 @@ WIDTH = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MA
 NAMES = {5120: "BYTE", 5121: "UNSIGNED_BYTE", 5122: "SHORT", 5123: "UNSIGNED_SHORT",
          5125: "UNSIGNED_INT", 5126: "FLOAT"}
 MAX_ELEMENTS = 1 << 26    # 67 M elements per accessor: far above a 10 M vertex cap
-MAX_COMPONENTS = 1 << 26  # 67 M numbers per accessor (0.5 GB as float64)
-MAX_TOTAL_COMPONENTS = 1 << 28  # 268 M numbers read from one file in all (2 GB as float64)
 FLOAT = (5126,)
 INTS = (5121, 5123, 5125)
 # Integer component-type groups of the vertex and animation accessors (glTF normalizes
@@ -104,13 +103,14 @@ def read_accessor(doc: Document, index, pointer: str, types: tuple[str, ...],
         raise doc.error(f"{where}.count", f"{count} exceeds the limit of {MAX_ELEMENTS} elements")
     # Budgets counted in components, before allocating: an accessor with no bufferView is
     # legal (zeros) and costs nothing in the file, everything once read.
-    if count * width > MAX_COMPONENTS:
-        raise doc.error(f"{where}.count", f"{count} x {width} components exceed the limit of {MAX_COMPONENTS} "
+    if count * width > limit("accessor_numbers"):
+        raise doc.error(f"{where}.count", f"{count} x {width} components exceed {over('accessor_numbers')} "
                                           "per accessor")
     doc.components_read += count * width
-    if doc.components_read > MAX_TOTAL_COMPONENTS:
-        raise doc.error(f"{where}.count", f"the file's accessors hold over {MAX_TOTAL_COMPONENTS} components in "
-                                          "all: more than a game character needs (a memory bomb?)")
+    if doc.components_read > limit("file_numbers"):
+        raise doc.error(f"{where}.count", f"the file's accessors hold over {limit('file_numbers'):g} components in "
+                                          f"all: more than a game character needs (a memory bomb?; "
+                                          f"{over('file_numbers')})")
     if atype.startswith("MAT") and ctype != 5126:
         raise doc.error(f"{where}.componentType", "matrix accessors must be FLOAT")
     offset = doc.integer(acc, where, "byteOffset", 0)

@@ -11,13 +11,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..limits import limit, over
 from ..model import Clip, MorphTrack, Track
 from ..transforms import quat_mul
 from .accessors import FLOAT, NORMALIZABLE_INTS, read_accessor
 from .document import Document
 
-MAX_CLIP_SECONDS = 3600.0    # an hour of keys: far beyond any game clip, and 108 000 frames at 30 fps
-MAX_CLIPS = 512
 
 
 def animated_nodes(doc: Document) -> set[int]:
@@ -50,8 +49,8 @@ def read_clips(doc: Document, jindex: dict[int, int], fold_trs: dict[int, tuple]
     warn : callable(key, message), logs once per key
     """
     clips, names = [], set()
-    if len(doc.array("animations")) > MAX_CLIPS:
-        raise doc.error("animations", f"{len(doc.array('animations'))} clips exceed the limit of {MAX_CLIPS}")
+    if len(doc.array("animations")) > limit("clips"):
+        raise doc.error("animations", f"{len(doc.array('animations'))} clips exceed {over('clips')}")
     for a, anim in enumerate(doc.array("animations")):
         where = f"animations[{a}]"
         samplers = anim.get("samplers", [])
@@ -125,9 +124,10 @@ def _sampler(doc: Document, smp, where: str, cache: dict, s: int, width: int, ro
     times = read_accessor(doc, smp.get("input"), f"{where}.input", ("SCALAR",), FLOAT)[:, 0]
     if (times < 0).any():
         raise doc.error(f"{where}.input", "keyframe times must not be negative")
-    if times.size and times.max() > MAX_CLIP_SECONDS:
-        raise doc.error(f"{where}.input", f"a keyframe at {times.max():.4g} s is past the limit of {MAX_CLIP_SECONDS:g} s "
-                                          "(clips are resampled at 30 fps)")
+    if times.size and times.max() > limit("clip_seconds"):
+        raise doc.error(f"{where}.input", f"a keyframe at {times.max():.4g} s is past the limit of "
+                                          f"{limit('clip_seconds'):g} s (clips are resampled at 30 fps; "
+                                          "SKINMIXER_LIMITS=clip_seconds=... raises it)")
     if times.size > 1 and (np.diff(times) <= 0).any():
         raise doc.error(f"{where}.input", "keyframe times must be strictly increasing")
     out = read_accessor(doc, smp.get("output"), f"{where}.output", ("SCALAR", "VEC3", "VEC4"), FLOAT,

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..limits import limit, over
 from ..errors import GltfError, UnsupportedError
 from ..geometry.normals import vertex_normals
 from ..model import Mesh, MorphTarget, Skin
@@ -22,7 +23,6 @@ from .document import Document
 from .primitives import MAX_VERTICES, read_primitive
 from .scene import NodeGraph
 
-MAX_MORPH_TARGETS = 1024      # ARKit faces use 52; a film head a few hundred
 from .skins import Rig, invertible
 
 
@@ -133,8 +133,8 @@ def _mesh_targets(doc: Document, mesh: dict, m_index: int, target_meta: list) ->
     if len(counts) > 1:
         raise doc.error(f"meshes[{m_index}].primitives", "primitives have different numbers of morph targets")
     n = counts.pop() if counts else 0
-    if n > MAX_MORPH_TARGETS:
-        raise doc.error(f"meshes[{m_index}].primitives", f"{n} morph targets exceed the limit of {MAX_MORPH_TARGETS}")
+    if n > limit("morph_targets"):
+        raise doc.error(f"meshes[{m_index}].primitives", f"{n} morph targets exceed {over('morph_targets')}")
     names = mesh.get("extras", {}).get("targetNames") if isinstance(mesh.get("extras"), dict) else None
     if not (isinstance(names, list) and len(names) == n and all(isinstance(s, str) for s in names)):
         names = [f"{mesh.get('name', 'mesh%d' % m_index)}.target{t}" for t in range(n)]

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..limits import limit, over
 from ..transforms import decompose_matrix, trs_to_matrix
 from .document import Document
 
@@ -66,15 +67,14 @@ def _local_trs(doc: Document, node: dict, where: str):
     return np.array(t), r / norm, np.array(s)
 
 
-MAX_NODES = 200_000          # a character has hundreds; a large scene tens of thousands
 
 
 def read_nodes(doc: Document) -> NodeGraph:
     """Check the node graph and the default scene of ``doc``."""
     nodes = doc.array("nodes")
     n = len(nodes)
-    if n > MAX_NODES:
-        raise doc.error("nodes", f"{n} nodes exceed the limit of {MAX_NODES}")
+    if n > limit("nodes"):
+        raise doc.error("nodes", f"{n} nodes exceed {over('nodes')}")
     parents = np.full(n, -1, dtype=np.int64)
     children: list[list[int]] = []
     T, R, S = np.zeros((n, 3)), np.zeros((n, 4)), np.ones((n, 3))

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..limits import limit, over
 from ..errors import GltfError
 from ..model import Skeleton
 from ..transforms import decompose_matrix, invert_affine, quat_mul, quat_normalize
@@ -23,7 +24,6 @@ from .animations import animated_nodes
 from .document import Document
 from .scene import NodeGraph
 
-MAX_JOINTS = 1 << 16
 
 
 @dataclass
@@ -86,8 +86,8 @@ def read_rig(doc: Document, g: NodeGraph, mesh_nodes: list[int], warn) -> Rig:
     root_fold = _fold_roots(g, joint_set)
     order = _joint_order(g, skin_joints, joint_set)
     jindex = {n: k for k, n in enumerate(order)}
-    if len(order) > MAX_JOINTS:
-        raise GltfError(doc.path, "skins", f"{len(order)} joints exceed the limit of {MAX_JOINTS}")
+    if len(order) > limit("joints"):
+        raise GltfError(doc.path, "skins", f"{len(order)} joints exceed {over('joints')}")
     skeleton, fold_trs = _skeleton(doc, g, order, jindex, root_fold, skin_joints, skin_ibms, warn)
     return Rig(skeleton, jindex, skin_joints, skin_ibms, fold_trs)
 

@@ -131,7 +131,9 @@ def seam_band(plan, model: Model, junction: np.ndarray, provenance: tuple[np.nda
         m = plan.models[n].mesh
         idx = np.nonzero(cut.kept[i])[0]
         corners = m.positions[m.triangles[idx]]
-        far = cut.farther_than(corners.reshape(-1, 3), width + 1).reshape(-1, 3).all(axis=1)
+        # Each vertex once (a vertex is the corner of about six faces), then per corner.
+        verts, at = np.unique(m.triangles[idx], return_inverse=True)
+        far = cut.farther_than(m.positions[verts], width + 1)[at.reshape(-1, 3)].all(axis=1)
         for j, o in enumerate(names):
             if j != i and cut.kept[j].any():
                 om = plan.models[o].mesh

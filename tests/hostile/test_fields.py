@@ -181,3 +181,57 @@ def test_values_absurd_for_the_model_are_refused(tmp_path, capsys, make, msg):
         assert main(argv) == 2, argv[0]
         err = capsys.readouterr().err
         assert msg in err and "a corrupted value?" in err and len(err.splitlines()) == 1, err
+
+
+def _hour_key(seconds):
+    def change(g):
+        import base64
+        import numpy as np
+        data = np.array([0.0, seconds], dtype="<f4").tobytes() + np.tile([0.0, 0, 0, 1], 2).astype("<f4").tobytes()
+        g["buffers"].append({"byteLength": len(data),
+                             "uri": "data:application/octet-stream;base64," + base64.b64encode(data).decode()})
+        b = len(g["buffers"]) - 1
+        g["bufferViews"] += [{"buffer": b, "byteOffset": 0, "byteLength": 8},
+                             {"buffer": b, "byteOffset": 8, "byteLength": 32}]
+        v = len(g["bufferViews"])
+        g["accessors"] += [{"bufferView": v - 2, "componentType": 5126, "count": 2, "type": "SCALAR", "min": [0],
+                            "max": [seconds]}, {"bufferView": v - 1, "componentType": 5126, "count": 2, "type": "VEC4"}]
+        smp = g["animations"][0]["samplers"][0]
+        smp.update(input=len(g["accessors"]) - 2, output=len(g["accessors"]) - 1)
+        for ch in g["animations"][0]["channels"]:
+            if ch["sampler"] == 0:
+                ch["target"]["path"] = "rotation"
+    return change
+
+
+def test_a_clip_too_long_to_resample_is_refused_before_the_fusion(tmp_path, capsys):
+    """One key at 3,500 s (legal, 200 KB): 105,000 frames at 30 fps for every joint took 58 s
+    and 3 GB; now refused at once, naming the clip and the budget, and a recipe that leaves
+    the clips out still mixes."""
+    import time
+    p = _humanoid_with(tmp_path, _hour_key(3500.0))
+    argv = ["mix", str(p), str(SAMPLES / "quadruped.glb"), "--attach", "h:pelvis=quadruped:tail_01", "-o",
+            str(tmp_path / "o.glb")]
+    t = time.perf_counter()
+    assert main(argv) == 2 and time.perf_counter() - t < 5
+    err = capsys.readouterr().err.strip().splitlines()
+    assert "clip 'idle' (3500 s) is 105001 frames" in err[-1] and "SKINMIXER_LIMITS=frame_joints" in err[-1]
+    rec = tmp_path / "r.mix.json"
+    rec.write_text(json.dumps({"models": {"h": {"path": str(p)}, "q": {"path": str(SAMPLES / "quadruped.glb")}},
+                               "actions": [{"op": "attach", "target": "h:pelvis", "source": "q:tail_01"}],
+                               "animations": "none"}))
+    assert main(["--quiet", "mix", str(rec), "-o", str(tmp_path / "o.glb")]) == 0
+
+
+def test_budgets_can_be_raised_and_bad_settings_are_one_line(tmp_path, capsys, monkeypatch):
+    p = _humanoid_with(tmp_path, lambda g: g.__setitem__("animations", g["animations"] * 200))
+    assert main(["info", str(p)]) == 2 and "600 clips exceed the limit of 512" in capsys.readouterr().err
+    monkeypatch.setenv("SKINMIXER_LIMITS", "clips=1000")
+    assert main(["info", str(p)]) == 0
+    capsys.readouterr()
+    for bad, msg in [("clips=-3", "must be a positive number"), ("speed=2", "unknown budget 'speed'"),
+                     ("clips=x", "must be a positive number")]:
+        monkeypatch.setenv("SKINMIXER_LIMITS", bad)
+        assert main(["info", str(p)]) == 2
+        err = capsys.readouterr().err
+        assert msg in err and len(err.splitlines()) == 1, err
