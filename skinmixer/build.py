@@ -43,23 +43,70 @@ def recipe_key(path: Path) -> str:
     return h.hexdigest()
 
 
-_busy = False       # a build worker is inside a recipe (it may hold temporaries)
-
-
-def _worker_signals():
-    """In a build worker, SIGTERM (the parent's terminate) raises while a recipe runs, so
-    that a half-written output's temporary is removed on the way out, and ends the process
-    at once when idle (raising then, during the interpreter's shutdown, printed a stray
-    traceback); Ctrl-C is the parent's to handle."""
+def _worker(task, conn) -> None:
+    """One recipe in a child process; its result dict goes back on ``conn``. SIGTERM (the
+    parent's, on Ctrl-C or its own SIGTERM) raises, so that a half-written output's
+    temporary is removed on the way out; Ctrl-C is the parent's to handle."""
     import signal
     import sys
 
-    def terminate(signum, frame):
-        if _busy:
-            sys.exit(143)
-        os._exit(143)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, terminate)
+    signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(143))
+    conn.send(_build_one(task))
+    conn.close()
+
+
+def _run_parallel(todo: list, jobs: int, progress=None, grace: float = 10.0) -> list[dict]:
+    """Results of ``todo`` built by up to ``jobs`` child processes (one per recipe, spawned;
+    each result sent back on its own pipe), in the order they finish.
+
+    A plain process per recipe rather than a multiprocessing Pool: a Pool's terminate holds
+    its task queue's lock and waits for its idle workers, which sit blocked on that lock and
+    never see a SIGTERM that the kernel handed to another of their threads (a build hung for
+    good 1 time in 4 under the signal tests). Here a signal in the parent sends SIGTERM to
+    the running children, waits up to ``grace`` seconds for them to clean up, then kills
+    the rest; nothing is shared, so nothing can deadlock.
+    """
+    import multiprocessing
+    from multiprocessing.connection import wait
+    ctx = multiprocessing.get_context("spawn")
+    pending, running, results = list(todo), {}, []
+    try:
+        while pending or running:
+            while pending and len(running) < jobs:
+                task = pending.pop(0)
+                here, there = ctx.Pipe(duplex=False)
+                p = ctx.Process(target=_worker, args=(task, there), daemon=True)
+                p.start()
+                there.close()
+                running[here] = (p, task)
+            for conn in wait(list(running)):
+                p, task = running.pop(conn)
+                try:
+                    r = conn.recv()
+                except EOFError:          # the child died without a result
+                    r = {"recipe": task[0], "ok": False, "kind": "internal",
+                         "error": f"{task[0]}: the build process ended with exit code {p.exitcode}"}
+                conn.close()
+                p.join()
+                results.append(r)
+                if progress:
+                    progress(r)
+    except BaseException:
+        # Ctrl-C or SIGTERM in the parent: the children end with it (each removes its
+        # temporaries) instead of writing more outputs as orphans.
+        import time
+        procs = [p for p, _ in running.values()]
+        for p in procs:
+            p.terminate()
+        end = time.monotonic() + grace
+        for p in procs:
+            p.join(max(0.0, end - time.monotonic()))
+            if p.is_alive():
+                p.kill()
+                p.join()
+        raise
+    return results
 
 
 def _rel(path, out: Path) -> str:
@@ -67,15 +114,7 @@ def _rel(path, out: Path) -> str:
 
 
 def _build_one(args) -> dict:
-    global _busy
-    _busy = True
-    try:
-        return _build_recipe(Path(args[0]), Path(args[1]))
-    finally:
-        _busy = False
-
-
-def _build_recipe(path: Path, out_dir: Path) -> dict:
+    path, out_dir = Path(args[0]), Path(args[1])
     from .gltf import to_glb_bytes
     from .outputs import write_together
     from .pipeline import mix
@@ -109,12 +148,7 @@ def build(items: list[str], out_dir, jobs: int = 1, force: bool = False, progres
     except OSError as e:
         raise SkinmixerError(f"--out-dir {out}: cannot create it ({e.strerror})") from None
     manifest_path = out / MANIFEST
-    try:
-        manifest = json.loads(manifest_path.read_text()) if manifest_path.exists() else {}
-    except (ValueError, OSError):
-        manifest = {}
-    if not isinstance(manifest, dict):
-        manifest = {}
+    manifest = _read_manifest(manifest_path)
     summary = {"built": [], "skipped": [], "failed": []}
     todo, keys, writers = [], {}, {}
     for path in find_recipes(items):
@@ -148,21 +182,7 @@ def build(items: list[str], out_dir, jobs: int = 1, force: bool = False, progres
         todo.append((str(path), str(out)))
     results = []
     if jobs > 1 and len(todo) > 1:
-        import multiprocessing
-        pool = multiprocessing.get_context("spawn").Pool(min(jobs, len(todo)), initializer=_worker_signals)
-        try:
-            for r in pool.imap_unordered(_build_one, todo):
-                results.append(r)
-                if progress:
-                    progress(r)
-            pool.close()
-        except BaseException:
-            # Ctrl-C or SIGTERM in the parent: the workers end with it (each removes its
-            # temporaries) instead of writing more outputs as orphans.
-            pool.terminate()
-            raise
-        finally:
-            pool.join()
+        results = _run_parallel(todo, min(jobs, len(todo)), progress)
         order = [t[0] for t in todo]
         results.sort(key=lambda r: order.index(r["recipe"]))
     else:
@@ -182,6 +202,16 @@ def build(items: list[str], out_dir, jobs: int = 1, force: bool = False, progres
     return summary
 
 
+def _read_manifest(path: Path) -> dict:
+    """The manifest's entries; {} where it is missing, unreadable or not an object (a build
+    then rebuilds what it cannot vouch for)."""
+    try:
+        manifest = json.loads(path.read_text()) if path.exists() else {}
+    except (ValueError, OSError):
+        return {}
+    return manifest if isinstance(manifest, dict) else {}
+
+
 def _merge_manifest(path: Path, updates: dict) -> None:
     """Apply {recipe: entry, or None to drop it} to the manifest on disk, under an exclusive
     lock on a file beside it: two builds into one folder (different recipe sets, run at
@@ -194,12 +224,7 @@ def _merge_manifest(path: Path, updates: dict) -> None:
             fcntl.flock(lock.fileno(), fcntl.LOCK_EX)
         except ImportError:         # no POSIX locks (Windows): last writer wins, as before
             pass
-        try:
-            manifest = json.loads(path.read_text()) if path.exists() else {}
-        except (ValueError, OSError):
-            manifest = {}
-        if not isinstance(manifest, dict):
-            manifest = {}
+        manifest = _read_manifest(path)
         for k, v in updates.items():
             if v is None:
                 manifest.pop(k, None)

@@ -156,3 +156,27 @@ def frozen_fraction(model: Model, clip: Clip, joints: np.ndarray, tol_deg: float
     size = max(float(np.abs(model.skeleton.translations).max()), 1e-12)
     move = np.linalg.norm(T[1:, joints] - T[:-1, joints], axis=-1).max(axis=1) / size
     return float(((turn <= tol_deg) & (move <= 1e-4)).mean())
+
+
+def source_frozen_fraction(plan, joints: np.ndarray, cache: dict) -> float:
+    """:func:`frozen_fraction` of the completed ``joints`` (K,) output joints over their
+    source: the same joints in every clip of the model they come from (the share of all
+    those frames, each clip's weighted by its length), the most frozen model where a part
+    comes from several. A completed part is expected to be about as still as its source
+    (issue 15: frozen_fraction <= source_frozen_fraction + 0.1); ``cache`` keeps each
+    model's figure by joint set between clips."""
+    by_model: dict[str, list[int]] = {}
+    for k in joints:
+        o = next((x for x in plan.origins[k] if x.model == plan.drivers[k]), plan.origins[k][0])
+        by_model.setdefault(o.model, []).append(plan.models[o.model].skeleton.index(o.joint))
+    out = 0.0
+    for name, js in sorted(by_model.items()):
+        key = (name, tuple(sorted(js)))
+        if key not in cache:
+            m = plan.models[name]
+            frames = [(len(c.tracks[0].times) - 1 if c.tracks else 0, c) for c in m.clips]
+            total = sum(n for n, _ in frames)
+            cache[key] = (sum(n * frozen_fraction(m, c, np.array(sorted(js))) for n, c in frames if n > 0) / total
+                          if total else 1.0)
+        out = max(out, cache[key])
+    return float(out)

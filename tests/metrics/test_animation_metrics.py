@@ -5,7 +5,7 @@ import copy
 import numpy as np
 import pytest
 
-from conftest import mixed_sample
+from conftest import mixed, mixed_sample
 from skinmixer.metrics.animation import part_tops
 from skinmixer.model import Track
 from skinmixer.report import animation_section
@@ -70,3 +70,23 @@ def test_mesh_stretch_and_frozen_fraction():
     pulled = Clip("pull", [Track(k, "translation", times, pull)])
     assert frozen_fraction(m, pulled, np.array([k])) == 0.0
     assert mesh_stretch(m, pulled) > 1.5
+
+
+@pytest.mark.slow
+def test_completed_parts_are_no_stiller_than_their_source_on_the_centaur():
+    """Issue 15's frozen bound on the real centaur: in every clip the completed part is
+    frozen in at most 0.1 more of the frames than it is in its own model's clips, and the
+    source figure is the frame-weighted share over those clips."""
+    from skinmixer.metrics.animation import frozen_fraction, source_frozen_fraction
+    r = mixed("centaur")
+    for a in r.report["animations"]:
+        assert 0.0 <= a["source_frozen_fraction"] <= 1.0
+        assert a["frozen_fraction"] <= a["source_frozen_fraction"] + 0.1, a["name"]
+    plan = r.plan
+    done = np.array([k for k in range(plan.skeleton.n_joints) if plan.drivers[k] != "fox"])   # in fox's clips
+    human = plan.models["human"]
+    js = np.array(sorted(human.skeleton.index(next(o.joint for o in plan.origins[k] if o.model == "human"))
+                         for k in done))
+    n = [len(c.tracks[0].times) - 1 for c in human.clips]
+    expected = sum(k * frozen_fraction(human, c, js) for k, c in zip(n, human.clips)) / sum(n)
+    assert source_frozen_fraction(plan, done, {}) == pytest.approx(expected)
