@@ -29,19 +29,29 @@ CHILD = """
 import json, logging, resource, sys, time
 logging.disable(logging.WARNING)
 sys.path.insert(0, {root!r})
+import numpy as np
 from skinmixer import mix
+from skinmixer.geometry.normals import face_areas_normals
+from skinmixer.metrics.mesh import junction_faces
 recipe = json.loads(sys.argv[1])
 t = time.perf_counter()
 r = mix(recipe)
 wall = time.perf_counter() - t
-print(json.dumps({{"timings_s": r.report["timings_s"], "surface_s": r.report.get("surface_timings_s", {{}}),
-                  "clips": len(r.model.clips), "wall_s": round(wall, 3),
-                  "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1)}}))
+m, rep = r.model, r.report
+area = float(0.5 * np.linalg.norm(face_areas_normals(m.mesh.positions, m.mesh.triangles)[junction_faces(m)], axis=1).sum())
+print(json.dumps({{"timings_s": rep["timings_s"], "surface_s": rep.get("surface_timings_s", {{}}),
+                  "clips": len(m.clips), "wall_s": round(wall, 3),
+                  "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1),
+                  "open_seam_edges": rep["mesh"]["open_seam_edges"], "fallback_caps": rep["mesh"].get("fallback_caps"),
+                  "far_field": max((a["far_field_error"] for a in rep["animations"]), default=0.0),
+                  "junction_area": area, "voxel": rep["mesh"]["voxel"], "voxel_nominal": rep["mesh"]["voxel_nominal"]}}))
 """
 
 
-def run(recipe) -> dict:
-    out = subprocess.run([sys.executable, "-c", CHILD.format(root=str(ROOT)), json.dumps(recipe)],
+def run(recipe, root: Path = ROOT) -> dict:
+    """Timings, peak memory and the density-invariant figures of one mix, in a fresh process
+    importing skinmixer from ``root`` (another checkout gives same-machine before / after)."""
+    out = subprocess.run([sys.executable, "-c", CHILD.format(root=str(root)), json.dumps(recipe)],
                          capture_output=True, text=True, check=True)
     return json.loads(out.stdout.strip().splitlines()[-1])
 

@@ -23,28 +23,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 ASSETS = Path(os.environ.get("SKINMIXER_ASSETS", ROOT.parent / "shared" / "assets"))
-
-CHILD = """
-import json, logging, resource, sys, time
-logging.disable(logging.WARNING)
-sys.path.insert(0, {root!r})
-import numpy as np
-from skinmixer import mix
-from skinmixer.geometry.normals import face_areas_normals
-from skinmixer.metrics.mesh import junction_faces
-recipe = json.loads(sys.argv[1])
-t = time.perf_counter()
-r = mix(recipe)
-wall = time.perf_counter() - t
-m, rep = r.model, r.report
-area = float(0.5 * np.linalg.norm(face_areas_normals(m.mesh.positions, m.mesh.triangles)[junction_faces(m)], axis=1).sum())
-print(json.dumps({{"timings_s": rep["timings_s"], "surface_s": rep.get("surface_timings_s", {{}}), "wall_s": wall,
-                  "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-                  "open_seam_edges": rep["mesh"]["open_seam_edges"], "fallback_caps": rep["mesh"].get("fallback_caps"),
-                  "far_field": max((a["far_field_error"] for a in rep["animations"]), default=0.0),
-                  "junction_area": area, "voxel": rep["mesh"]["voxel"], "voxel_nominal": rep["mesh"]["voxel_nominal"]}}))
-"""
-
+sys.path.insert(0, str(Path(__file__).parent))
+from bench_mix import run as run_mix  # noqa: E402
 
 def densified(work: Path, name: str, level: int) -> Path:
     out = work / f"{name}_{4 ** level}x.glb"
@@ -59,9 +39,7 @@ def run(level: int, work: Path, root: Path = ROOT) -> dict:
               "models": {"fox": {"path": str(densified(work, "fox", level)), "scale": 0.01},
                          "human": {"path": str(densified(work, "mannequiny", level))}},
               "actions": [{"op": "replace", "target": "fox:b_Neck_04", "source": "human:spine_01"}]}
-    out = subprocess.run([sys.executable, "-c", CHILD.format(root=str(root)), json.dumps(recipe)],
-                         capture_output=True, text=True, check=True)
-    r = json.loads(out.stdout.strip().splitlines()[-1])
+    r = run_mix(recipe, root)
     from_file = densified(work, "mannequiny", level)
     t = time.perf_counter()
     subprocess.run([sys.executable, "-m", "skinmixer", "info", str(from_file)], capture_output=True, check=True,

@@ -117,8 +117,8 @@ def campaign(all_cases: list[dict], jobs: int, tmp: Path) -> list[dict]:
                     p.kill()
                 rc = p.wait()
                 if k in current:
-                    seed = current.pop(k)[0]
-                    results[seed] = {"seed": seed, "rc": "hang" if silent else f"died {rc}", "seconds": now - 0,
+                    seed, started = current.pop(k)
+                    results[seed] = {"seed": seed, "rc": "hang" if silent else f"died {rc}", "seconds": now - started,
                                      "rss_mb": None, "err": ""}
                 left = [c for c in queues[k] if c["seed"] not in results]
                 del procs[k]

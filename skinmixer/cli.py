@@ -370,8 +370,16 @@ def _cmd_samples(args) -> int:
     return 0
 
 
+ENVIRONMENT = """environment:
+  SKINMIXER_ASSETS     "$SKINMIXER_ASSETS/x.glb" in a recipe's paths is expanded from it
+  SKINMIXER_FILE_ROOT  a .gltf may read buffers and images inside this folder, not only its own
+  SKINMIXER_LIMITS     raise budgets, e.g. "clips=2000,frame_joints=4e6" (accessor_numbers,
+                       file_numbers, clips, clip_seconds, nodes, morph_targets, joints, frame_joints)"""
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = _ArgumentParser(prog="skinmixer", description="Mix rigged, skinned, animated glb characters.")
+    p = _ArgumentParser(prog="skinmixer", description="Mix rigged, skinned, animated glb characters.",
+                        formatter_class=argparse.RawDescriptionHelpFormatter, epilog=ENVIRONMENT)
     p.add_argument("--version", action="version", version=f"skinmixer {__version__}")
     # The global options work before or after the command name.
     common = argparse.ArgumentParser(add_help=False)

@@ -166,9 +166,10 @@ def source_frozen_fraction(plan, joints: np.ndarray, cache: dict) -> float:
     (issue 15: frozen_fraction <= source_frozen_fraction + 0.1); ``cache`` keeps each
     model's figure by joint set between clips."""
     by_model: dict[str, list[int]] = {}
+    index = {m: {n: j for j, n in enumerate(plan.models[m].skeleton.names)} for m in plan.models}
     for k in joints:
         o = next((x for x in plan.origins[k] if x.model == plan.drivers[k]), plan.origins[k][0])
-        by_model.setdefault(o.model, []).append(plan.models[o.model].skeleton.index(o.joint))
+        by_model.setdefault(o.model, []).append(index[o.model][o.joint])
     out = 0.0
     for name, js in sorted(by_model.items()):
         key = (name, tuple(sorted(js)))

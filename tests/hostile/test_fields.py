@@ -235,3 +235,10 @@ def test_budgets_can_be_raised_and_bad_settings_are_one_line(tmp_path, capsys, m
         assert main(["info", str(p)]) == 2
         err = capsys.readouterr().err
         assert msg in err and len(err.splitlines()) == 1, err
+
+
+def test_every_budget_is_named_in_the_help_and_the_readme():
+    from skinmixer.cli import ENVIRONMENT
+    from skinmixer.limits import DEFAULTS
+    readme = (ROOT / "README.md").read_text()
+    assert all(k in ENVIRONMENT and f"`{k}`" in readme for k in DEFAULTS)
