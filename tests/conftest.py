@@ -6,6 +6,7 @@ import functools
 import json
 import os
 import shutil
+import sys
 import subprocess
 import types
 from pathlib import Path
@@ -97,9 +98,10 @@ def any_asset(request) -> Path:
 # about a second a start), rendering with moderngl `gpu`. `slow` is otherwise set where the
 # tests are: the full real-asset mixes and whatever takes over about a second.
 _MARK_BY_CALL = {"assert_valid": "validator", "validate": "validator", "_blender": "blender",
-                 "_blender_many": "blender", "_ctx": "gpu", "contact_sheet": "gpu"}
+                 "_blender_many": "blender", "godot_import": "godot", "godot_run": "godot",
+                 "_ctx": "gpu", "contact_sheet": "gpu"}
 _MARK_BY_FIXTURE = {"ctx": "gpu"}
-_IMPLIES = {"blender": "slow"}
+_IMPLIES = {"blender": "slow", "godot": "slow"}
 
 
 def _names_called(code) -> set[str]:
@@ -174,3 +176,15 @@ def assert_valid(*paths):
     for rep in validate(*paths):
         errors = [m for m in rep["messages"] if m["severity"] == 0]
         assert rep["errors"] == 0, f"{rep['file']}: {errors[:5]}"
+
+
+def pytest_terminal_summary(terminalreporter):
+    """A line for the CI log: how many outputs Godot imported and checked, and the worst joint
+    transform difference it saw (tests/godot_client.py)."""
+    mod = sys.modules.get("godot_client")
+    seen = getattr(mod, "GODOT_SUMMARY", None)
+    if seen:
+        worst = max(seen, key=lambda s: s[1]["worst"])
+        terminalreporter.write_line(
+            f"godot import check: {len(seen)} outputs imported by Godot 3 and compared (bones, clips, joints); worst "
+            f"joint world-transform difference {worst[1]['worst']:.2e} ({worst[0]})")

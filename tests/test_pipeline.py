@@ -115,3 +115,22 @@ def test_blender_imports_it_with_every_clip(written):
     theirs = np.array(info["posed"])
     diag = np.linalg.norm(np.ptp(ours, axis=0))
     assert cKDTree(ours).query(theirs)[0].max() / diag < 1e-4
+
+
+_godot_seen = {}
+
+
+def test_godot_imports_it_with_every_clip(written, tmp_path_factory):
+    """Godot 3 (a real engine, headless) imports the output: the same bones in the same order
+    with the same parents, every clip with its length, and every joint's world transform at
+    two times per clip within 1e-4 (of the diagonal, for positions) of our own evaluation."""
+    from godot_client import GODOT_SUMMARY, compare, godot_import
+    r, path = written
+    if path not in _godot_seen:
+        # One Godot project and import for every case written so far.
+        todo = [p for _, p in _cache.values() if p not in _godot_seen]
+        _godot_seen.update(zip(todo, godot_import(todo, tmp_path_factory.mktemp("godot"))))
+    found = compare(path, _godot_seen[path])
+    GODOT_SUMMARY.append((path.name, found))
+    assert found["bones"] == r.model.skeleton.n_joints and found["clips"] == len(r.model.clips)
+    assert found["worst"] < 1e-4, found
