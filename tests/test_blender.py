@@ -1,15 +1,17 @@
 """A real client: Blender 3.4 imports what we write (bones, vertex groups, actions, pose)."""
 
 import json
+import os
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from conftest import asset, tool_missing
+from conftest import asset, mixed_sample, tool_missing
 from skinmixer.gltf import read, write
 from skinmixer.skinning import pose
 
@@ -95,3 +97,44 @@ def test_blender_imports_a_mix(tmp_path):
     theirs = np.array(info["posed"])
     diag = np.linalg.norm(np.ptp(ours, axis=0))
     assert cKDTree(ours).query(theirs)[0].max() / diag < 1e-4
+
+
+ADDON = Path(__file__).parents[1] / "integrations" / "blender" / "skinmixer_addon.py"
+
+
+def test_blender_addon_imports_a_recipe_and_exports_inputs(tmp_path):
+    """The add-on, installed and enabled as a user would in Blender 3.4 (headless): File >
+    Import > SkinMixer recipe runs the mix and imports the glb with its actions; a broken
+    recipe gives the tool's one-line error; the export writes the armature as a glb input
+    that our reader accepts."""
+    exe = shutil.which("blender")
+    if exe is None:
+        tool_missing("blender not installed (apt-get install blender python3-numpy); .ci/run installs it")
+    tool = Path(sys.executable).with_name("skinmixer")
+    samples = Path(__file__).parents[1] / "sample_assets"
+    rec = json.loads((samples / "centaur.mix.json").read_text())
+    for spec in rec["models"].values():
+        spec["path"] = str(samples / spec["path"])
+    recipe, bad = tmp_path / "centaur.mix.json", tmp_path / "bad.mix.json"
+    recipe.write_text(json.dumps(rec))
+    rec["actions"][0]["source"] = "human:spine_10"
+    bad.write_text(json.dumps(rec))
+    out, info = tmp_path / "inputs", tmp_path / "addon.json"
+    # The add-on installs into a user scripts folder of the test's own, not the machine's.
+    env = dict(os.environ, BLENDER_USER_SCRIPTS=str(tmp_path / "scripts"), BLENDER_USER_CONFIG=str(tmp_path / "config"))
+    r = subprocess.run([exe, "-b", "--factory-startup", "--python-exit-code", "1", "--python",
+                        str(SCRIPT.with_name("addon_check.py")), "--", str(ADDON), str(tool), str(recipe), str(bad),
+                        str(out), str(info)], capture_output=True, text=True, timeout=300, env=env)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    seen = json.loads(info.read_text())
+    assert seen["menus"] == {"import": True, "export": True}
+    m = mixed_sample("centaur").model
+    assert seen["import"] == ["FINISHED"] and sorted(seen["bones"]) == sorted(m.skeleton.names)
+    assert all(any(a.startswith(c.name) for a in seen["actions"]) for c in m.clips)
+    assert seen["meshes"] >= 1
+    assert "skinmixer failed on" in seen["bad"] and "skinmixer: error:" in seen["bad"] and "spine_10" in seen["bad"]
+    assert seen["export"] == ["FINISHED"]
+    written = sorted(out.glob("*.glb"))
+    assert len(written) == 1
+    back = read(written[0])
+    assert sorted(back.skeleton.names) == sorted(m.skeleton.names) and len(back.clips) >= len(m.clips)
