@@ -2,7 +2,8 @@
 
 A recipe is rebuilt only when the content hash of its recipe file, its input files and the
 skinmixer version differs from the one recorded in ``DIR/.skinmixer-build.json`` (or its
-outputs are missing). Failures are reported per recipe; the others still build.
+outputs are missing). Failures are reported per recipe; the others still build. Where the
+recipes are mixed (here, local processes, a Dask cluster) is :mod:`skinmixer.executors`.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from pathlib import Path
 
 from . import __version__
 from .errors import SkinmixerError
+from .executors import Executor, build_one, run_dask, run_local
 from .recipe import load_recipe
 
 MANIFEST = ".skinmixer-build.json"
@@ -43,98 +45,14 @@ def recipe_key(path: Path) -> str:
     return h.hexdigest()
 
 
-def _worker(task, conn) -> None:
-    """One recipe in a child process; its result dict goes back on ``conn``. SIGTERM (the
-    parent's, on Ctrl-C or its own SIGTERM) raises, so that a half-written output's
-    temporary is removed on the way out; Ctrl-C is the parent's to handle."""
-    import signal
-    import sys
-
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(143))
-    conn.send(_build_one(task))
-    conn.close()
-
-
-def _run_parallel(todo: list, jobs: int, progress=None, grace: float = 10.0) -> list[dict]:
-    """Results of ``todo`` built by up to ``jobs`` child processes (one per recipe, spawned;
-    each result sent back on its own pipe), in the order they finish.
-
-    A plain process per recipe rather than a multiprocessing Pool: a Pool's terminate holds
-    its task queue's lock and waits for its idle workers, which sit blocked on that lock and
-    never see a SIGTERM that the kernel handed to another of their threads (a build hung for
-    good 1 time in 4 under the signal tests). Here a signal in the parent sends SIGTERM to
-    the running children, waits up to ``grace`` seconds for them to clean up, then kills
-    the rest; nothing is shared, so nothing can deadlock.
-    """
-    import multiprocessing
-    from multiprocessing.connection import wait
-    ctx = multiprocessing.get_context("spawn")
-    pending, running, results = list(todo), {}, []
-    try:
-        while pending or running:
-            while pending and len(running) < jobs:
-                task = pending.pop(0)
-                here, there = ctx.Pipe(duplex=False)
-                p = ctx.Process(target=_worker, args=(task, there), daemon=True)
-                p.start()
-                there.close()
-                running[here] = (p, task)
-            for conn in wait(list(running)):
-                p, task = running.pop(conn)
-                try:
-                    r = conn.recv()
-                except EOFError:          # the child died without a result
-                    r = {"recipe": task[0], "ok": False, "kind": "internal",
-                         "error": f"{task[0]}: the build process ended with exit code {p.exitcode}"}
-                conn.close()
-                p.join()
-                results.append(r)
-                if progress:
-                    progress(r)
-    except BaseException:
-        # Ctrl-C or SIGTERM in the parent: the children end with it (each removes its
-        # temporaries) instead of writing more outputs as orphans.
-        import time
-        procs = [p for p, _ in running.values()]
-        for p in procs:
-            p.terminate()
-        end = time.monotonic() + grace
-        for p in procs:
-            p.join(max(0.0, end - time.monotonic()))
-            if p.is_alive():
-                p.kill()
-                p.join()
-        raise
-    return results
-
-
 def _rel(path, out: Path) -> str:
     return Path(os.path.relpath(Path(path).resolve(), out.resolve())).as_posix()
 
 
-def _build_one(args) -> dict:
-    path, out_dir = Path(args[0]), Path(args[1])
-    from .gltf import to_glb_bytes
-    from .outputs import write_together
-    from .pipeline import mix
-    try:
-        rec = load_recipe(path)
-        result = mix(rec)
-        glb = out_dir / f"{rec.name}.glb"
-        rep = out_dir / f"{rec.name}.report.json"
-        write_together({glb: to_glb_bytes(result.model), rep: json.dumps(result.report, indent=2).encode()})
-        return {"recipe": str(path), "ok": True, "output": str(glb), "report": str(rep),
-                "seconds": result.report["timings_s"]["total"],
-                "warnings": [w["code"] for w in result.report["warnings"]]}
-    except SkinmixerError as e:
-        return {"recipe": str(path), "ok": False, "error": str(e), "kind": "input"}
-    except Exception as e:    # an internal failure must not stop the other recipes
-        return {"recipe": str(path), "ok": False, "error": f"{e.__class__.__name__}: {e}", "kind": "internal"}
-
-
-def build(items: list[str], out_dir, jobs: int = 1, force: bool = False, progress=None) -> dict:
-    """Build recipes into ``out_dir``.
+def build(items: list[str], out_dir, jobs: int = 1, force: bool = False, progress=None,
+          executor: Executor | None = None) -> dict:
+    """Build recipes into ``out_dir``, ``jobs`` at once in local processes, or with
+    ``executor`` (:mod:`skinmixer.executors`: local processes or a Dask cluster).
 
     Returns
     -------
@@ -180,16 +98,22 @@ def build(items: list[str], out_dir, jobs: int = 1, force: bool = False, progres
             continue
         keys[str(path)] = key
         todo.append((str(path), str(out)))
+    if progress:                      # the recipes refused before any mix get their line too
+        for r in summary["failed"]:
+            progress(r)
+    executor = executor or Executor("local", max(1, jobs))
     results = []
-    if jobs > 1 and len(todo) > 1:
-        results = _run_parallel(todo, min(jobs, len(todo)), progress)
-        order = [t[0] for t in todo]
-        results.sort(key=lambda r: order.index(r["recipe"]))
+    if executor.kind == "dask" and todo:
+        results = run_dask(todo, executor, progress)
+    elif executor.workers > 1 and len(todo) > 1:
+        results = run_local(todo, min(executor.workers, len(todo)), progress)
     else:
         for t in todo:
-            results.append(_build_one(t))
+            results.append(build_one(t))
             if progress:
                 progress(results[-1])
+    order = {t[0]: k for k, t in enumerate(todo)}
+    results.sort(key=lambda r: order[r["recipe"]])
     updates: dict[str, dict | None] = {}
     for r in results:
         if r["ok"]:

@@ -177,6 +177,7 @@ def _cmd_mix(args) -> int:
 
 def _cmd_build(args) -> int:
     from .build import build
+    from .executors import parse_executor
 
     log = logging.getLogger("skinmixer")
 
@@ -187,7 +188,8 @@ def _cmd_build(args) -> int:
                      extra={"stage": "build", "seconds": r["seconds"]})
         else:
             log.error("failed %s: %s", r["recipe"], r["error"])
-    summary = build(args.inputs, args.out_dir, args.jobs, args.force, progress)
+    summary = build(args.inputs, args.out_dir, force=args.force, progress=progress,
+                    executor=parse_executor(args.executor, args.jobs, args.send_inputs))
     for r in summary["skipped"]:
         log.info("unchanged %s", r["recipe"])
     log.info("%d built, %d unchanged, %d failed", len(summary["built"]), len(summary["skipped"]), len(summary["failed"]))
@@ -410,7 +412,12 @@ def build_parser() -> argparse.ArgumentParser:
     bld = sub.add_parser("build", parents=[common], help="build many recipes, skipping unchanged ones (import hook)")
     bld.add_argument("inputs", nargs="+", metavar="RECIPE_OR_DIR")
     bld.add_argument("--out-dir", required=True, metavar="DIR")
-    bld.add_argument("--jobs", type=int, default=1, help="recipes built in parallel (processes)")
+    bld.add_argument("--jobs", type=int, default=1, help="recipes built in parallel (local processes)")
+    bld.add_argument("--executor", metavar="local:N | dask://HOST:PORT",
+                     help="where recipes are mixed: N local processes (as --jobs N), or the workers of a Dask "
+                          "cluster (pip install 'skinmixer[dask]'); outputs and manifest are written here")
+    bld.add_argument("--send-inputs", action="store_true",
+                     help="with dask://: send each recipe's input files to the workers (no shared storage)")
     bld.add_argument("--force", action="store_true", help="rebuild even if nothing changed")
     bld.add_argument("--strict", action="store_true", help="exit 3 when a built recipe's report has warnings")
     bld.set_defaults(run=_cmd_build)

@@ -21,6 +21,7 @@ LAYERS = [
     {"metrics"},
     {"report", "samples", "info"},
     {"pipeline"},                                                          # the API
+    {"executors"},                                                         # where build mixes
     {"build"},
     {"cli", "__init__"},                                                   # the command line, the API names
     {"__main__"},                                                          # entry points (python -m ...)
