@@ -8,6 +8,7 @@ the skipping and the summary. A recipe's failure is its result, never an excepti
 from __future__ import annotations
 
 import json
+import logging
 import re
 import tempfile
 from dataclasses import dataclass, replace
@@ -50,6 +51,43 @@ def parse_executor(text: str | None, jobs: int = 1, send_inputs: bool = False) -
 
 # --- one recipe ------------------------------------------------------------------------------
 
+class _Capture(logging.Handler):
+    """The skinmixer log of a mix run in another process, kept to be replayed by the parent."""
+
+    def __init__(self):
+        super().__init__(logging.INFO)
+        self.records = []
+
+    def emit(self, record):
+        self.records.append((record.name, record.levelno, record.getMessage()))
+
+
+def mix_elsewhere(path: str, rec=None, input_paths: dict | None = None) -> tuple[dict, dict]:
+    """``mix_outputs`` in a child process or on a worker: the skinmixer log is not printed
+    there (nothing configured it: warnings would go to stderr bare, even under --quiet) but
+    kept in the entry's "log", for :func:`replay_log` in the parent."""
+    logger = logging.getLogger("skinmixer")
+    capture = _Capture()
+    saved = logger.handlers[:], logger.level, logger.propagate
+    logger.handlers[:], logger.propagate = [capture], False
+    logger.setLevel(logging.INFO)
+    try:
+        entry, outputs = mix_outputs(path, rec, input_paths)
+    finally:
+        logger.handlers[:], logger.propagate = saved[0], saved[2]
+        logger.setLevel(saved[1])
+    entry["log"] = capture.records
+    return entry, outputs
+
+
+def replay_log(entry: dict) -> dict:
+    """Emit the log kept by :func:`mix_elsewhere` here, as this process is configured (level,
+    format), each message prefixed with the recipe's file name; the entry without it."""
+    for name, level, message in entry.pop("log", []):
+        logging.getLogger(name).log(level, "%s: %s", Path(entry["recipe"]).name, message)
+    return entry
+
+
 def mix_outputs(path: str, rec=None, input_paths: dict | None = None) -> tuple[dict, dict]:
     """Mix one recipe: (its result entry, {".glb": bytes, ".report.json": bytes}); the
     outputs are {} when it failed, and the entry says why (``kind`` "input" or "internal").
@@ -80,17 +118,18 @@ def write_outputs(entry: dict, outputs: dict, out_dir) -> dict:
     from .outputs import write_together
     if not entry["ok"]:
         return entry
-    name = entry.pop("name")
+    name = entry["name"]
     files = {Path(out_dir) / f"{name}{suffix}": data for suffix, data in outputs.items()}
     write_together(files)
     glb, rep = (str(Path(out_dir) / f"{name}{s}") for s in (".glb", ".report.json"))
     return {"recipe": entry["recipe"], "ok": True, "output": glb, "report": rep, "seconds": entry["seconds"],
-            "warnings": entry["warnings"]}
+            "warnings": entry["warnings"], **({"log": entry["log"]} if "log" in entry else {})}
 
 
-def build_one(task) -> dict:
-    """Build ``task`` = (recipe path, output folder) here; its result entry."""
-    entry, outputs = mix_outputs(task[0])
+def build_one(task, elsewhere: bool = False) -> dict:
+    """Build ``task`` = (recipe path, output folder) in this process (``elsewhere``: a child
+    whose log goes back to its parent); its result entry."""
+    entry, outputs = (mix_elsewhere if elsewhere else mix_outputs)(task[0])
     return write_outputs(entry, outputs, task[1])
 
 
@@ -105,7 +144,7 @@ def _child(task, conn) -> None:
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(143))
-    conn.send(build_one(task))
+    conn.send(build_one(task, elsewhere=True))
     conn.close()
 
 
@@ -142,7 +181,7 @@ def run_local(todo: list, jobs: int, progress=None, grace: float = 10.0) -> list
                          "error": f"{task[0]}: the build process ended with exit code {p.exitcode}"}
                 conn.close()
                 p.join()
-                results.append(r)
+                results.append(replay_log(r))
                 if progress:
                     progress(r)
     except BaseException:
@@ -183,12 +222,14 @@ def _input_files(rec) -> dict[str, bytes]:
     return files
 
 
-def dask_task(path: str, rec=None, files: dict | None = None) -> tuple[str, dict, dict]:
-    """What a Dask worker runs for one recipe: (the worker's skinmixer version, entry,
-    outputs). With ``files`` (shipped inputs), they are written to a temporary folder
-    and the recipe's models are read from there; the report still names the client's paths."""
+def dask_task(path: str, rec, files: dict | None = None) -> tuple[str, dict, dict]:
+    """What a Dask worker runs for one recipe, parsed by the client (its paths resolved
+    there, so a worker needs neither the recipe file nor the client's environment):
+    (the worker's skinmixer version, entry, outputs). With ``files`` (shipped inputs), they
+    are written to a temporary folder and the models are read from there; the report still
+    names the client's paths."""
     if not files:
-        return (__version__, *mix_outputs(path))
+        return (__version__, *mix_elsewhere(path, rec))
     with tempfile.TemporaryDirectory(prefix="skinmixer-inputs-") as tmp:
         # One folder per source folder keeps a .gltf beside the files it names.
         folders = {d: Path(tmp) / str(k) for k, d in enumerate(sorted({str(Path(s).parent) for s in files}))}
@@ -198,8 +239,8 @@ def dask_task(path: str, rec=None, files: dict | None = None) -> tuple[str, dict
             where[src].parent.mkdir(exist_ok=True)
             where[src].write_bytes(data)
         models = {n: replace(s, path=where[str(s.path)]) for n, s in rec.models.items()}
-        return (__version__, *mix_outputs(path, replace(rec, models=models),
-                                          {n: str(s.path) for n, s in rec.models.items()}))
+        return (__version__, *mix_elsewhere(path, replace(rec, models=models),
+                                            {n: str(s.path) for n, s in rec.models.items()}))
 
 
 def run_dask(todo: list, executor: Executor, progress=None) -> list[dict]:
@@ -218,16 +259,14 @@ def run_dask(todo: list, executor: Executor, progress=None) -> list[dict]:
     futures, results = {}, []
     try:
         for path, out in todo:
-            args = (path,)
-            if executor.send_inputs:
-                try:
-                    rec = load_recipe(path)
-                    args = (path, rec, _input_files(rec))
-                except (SkinmixerError, OSError) as e:
-                    results.append({"recipe": path, "ok": False, "kind": "input", "error": str(e)})
-                    if progress:
-                        progress(results[-1])
-                    continue
+            try:
+                rec = load_recipe(path)
+                args = (path, rec, _input_files(rec)) if executor.send_inputs else (path, rec)
+            except (SkinmixerError, OSError) as e:
+                results.append({"recipe": path, "ok": False, "kind": "input", "error": str(e)})
+                if progress:
+                    progress(results[-1])
+                continue
             # pure=False: a recipe submitted again (a rebuild) runs again.
             futures[client.submit(dask_task, *args, pure=False)] = (path, out)
         for fut in as_completed(list(futures), loop=client.loop):
@@ -242,7 +281,7 @@ def run_dask(todo: list, executor: Executor, progress=None) -> list[dict]:
                 entry, outputs = {"recipe": path, "ok": False, "kind": "internal",
                                   "error": f"{path}: the Dask worker runs skinmixer {version}, this client "
                                            f"{__version__}: install the same version on both"}, {}
-            results.append(write_outputs(entry, outputs, out))
+            results.append(replay_log(write_outputs(entry, outputs, out)))
             if progress:
                 progress(results[-1])
         return results

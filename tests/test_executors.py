@@ -137,3 +137,20 @@ def test_a_killed_worker_is_replaced_and_its_recipe_retried(tmp_path, cluster):
     assert [b["recipe"] for b in summary["built"]] == [str(src / "centaur.mix.json")] and summary["failed"] == []
     assert main(["--quiet", "build", str(src), "--out-dir", str(tmp_path / "local")]) == 0
     assert _outputs(tmp_path / "out") == _outputs(tmp_path / "local")
+
+
+@pytest.mark.slow
+def test_child_processes_log_as_the_parent_is_set(tmp_path, capfd):
+    """A recipe's warnings in a `--jobs 2` build are the parent's log lines (prefixed with the
+    recipe's file name), and --quiet silences them as it does in a one-process build."""
+    src = _recipes(tmp_path, ["humanoid_tail", "mermaid"])
+    d = json.loads((src / "humanoid_tail.mix.json").read_text())
+    d["models"]["dog"]["scale"] = 6                     # far too big: a scale_mismatch warning
+    (src / "humanoid_tail.mix.json").write_text(json.dumps(d))
+    capfd.readouterr()
+    assert main(["--quiet", "build", str(src), "--out-dir", str(tmp_path / "q"), "--jobs", "2"]) == 0
+    assert capfd.readouterr().err == ""
+    assert main(["build", str(src), "--out-dir", str(tmp_path / "v"), "--jobs", "2"]) == 0
+    err = capfd.readouterr().err.splitlines()
+    assert any(x.startswith("skinmixer: warning: humanoid_tail.mix.json: scale_mismatch: dog is") for x in err)
+    assert all(x.startswith("skinmixer: ") for x in err), [x for x in err if not x.startswith("skinmixer: ")]
