@@ -40,6 +40,12 @@ def far_field_error(model: Model, clip: Clip, src: Model, src_clip: Clip, source
     belong to one part; each side is posed (the output with ``clip``, the source with
     ``src_clip``) and expressed in the frame of that part's top joint, with no fitting: the
     largest distance between the two over ``samples`` sampled times, over ``diagonal``.
+
+    The top joint's frame is its skinning frame (its world transform times its inverse bind
+    matrix): the plan's source model is placed where the output has the part at rest, so
+    both sides agree at rest whatever bind rotation each joint has. (A fused top joint takes
+    the receiver's bind, e.g. a thigh's rotated bone frame over a donor leg's axis-aligned
+    one: in world-transform frames that constant rotation read as the part being off.)
     """
     driven = source_joint >= 0
     top = part_tops(model.skeleton.parents, driven)
@@ -71,7 +77,9 @@ def far_field_error(model: Model, clip: Clip, src: Model, src_clip: Clip, source
     err = 0.0
     for top_k in np.unique(k):                             # each part in its top joint's frame
         sel = k == top_k
-        to_o, to_s = invert_affine(Go[:, top_k]), invert_affine(Gs[:, source_joint[top_k]])     # (N, 4, 4)
+        j = source_joint[top_k]
+        to_o = model.skeleton.bind_matrices[top_k] @ invert_affine(Go[:, top_k])       # (N, 4, 4)
+        to_s = src.skeleton.bind_matrices[j] @ invert_affine(Gs[:, j])
         a = A[:, sel] @ to_o[:, :3, :3].transpose(0, 2, 1) + to_o[:, None, :3, 3]
         b = B[:, sel] @ to_s[:, :3, :3].transpose(0, 2, 1) + to_s[:, None, :3, 3]
         err = max(err, float(np.linalg.norm(a - b, axis=2).max()))

@@ -90,3 +90,25 @@ def test_completed_parts_are_no_stiller_than_their_source_on_the_centaur():
     n = [len(c.tracks[0].times) - 1 for c in human.clips]
     expected = sum(k * frozen_fraction(human, c, js) for k, c in zip(n, human.clips)) / sum(n)
     assert source_frozen_fraction(plan, done, {}) == pytest.approx(expected)
+
+
+@pytest.mark.slow
+def test_far_field_holds_where_the_fused_joint_keeps_the_receivers_bone_frame():
+    """A cesium leg on mannequiny: the fused thigh keeps mannequiny's rotated bone frame over
+    the cesium leg's axis-aligned one. The leg moves exactly as in cesium's own clip, and the
+    far field says so (it read 0.57 of the diagonal when it used the joints' world frames)."""
+    from conftest import ASSETS, asset
+    from real_mixes import ALL_MIXES
+    from skinmixer.pipeline import mix
+    models, actions = ALL_MIXES["leg_swap"]
+    for spec in models.values():
+        asset(spec["path"][:-4])
+    r = mix({"models": {k: dict(v, path=str(ASSETS / v["path"])) for k, v in models.items()}, "actions": actions,
+             "animations": ["man:clip0"], "name": "leg_swap"})
+    k = r.plan.skeleton.index("thigh.l")
+    src = r.plan.models["man"]
+    turned = r.plan.skeleton.bind_matrices[k][:3, :3] @ src.skeleton.bind_matrices[src.skeleton.index("leg_joint_L_1")][:3, :3].T
+    assert np.degrees(np.arccos(np.clip((np.trace(turned) - 1) / 2, -1, 1))) > 90
+    (a,) = r.report["animations"]
+    assert a["name"] == "man.clip0" and a["far_field_error"] < 1e-5
+    assert not any(w["code"] == "far_field" for w in r.report["warnings"])
