@@ -349,16 +349,41 @@ def _render_clip_frames(args, model, clip, size, heat: int):
 
 
 def _cmd_view(args) -> int:
-    from .errors import SkinmixerError
+    import tempfile
+    from pathlib import Path
+
     from .gltf import read
+    from .recipe import load_recipe
 
     try:
         from skinmixer_viewer.app import run
     except ImportError as e:
         raise SkinmixerError(f"view needs the viewer extra (pip install 'skinmixer[viewer]'): {e}") from None
-    model = read(args.model)
+    inline = args.replace or args.attach or args.remove or args.detach or len(args.inputs) > 1
+    model = recipe = None
+    if inline:
+        # The window watches and edits a recipe file: the inline form's, saved.
+        rec = recipe_from_args(args)
+        recipe = args.save_recipe or str(Path(tempfile.mkdtemp(prefix="skinmixer-view-")) / f"{rec.name}.mix.json")
+        args.save_recipe = recipe
+        _save_recipe(args, rec)
+    elif args.inputs[0].endswith(".json"):
+        recipe = args.inputs[0]
+        load_recipe(recipe)                    # a bad recipe is a one-line error before any window
+        if args.save_recipe:
+            raise SkinmixerError("--save-recipe: only with the inline form (models and actions on the command line)")
+    else:
+        model = read(args.inputs[0])
+        if args.watch:
+            raise SkinmixerError("--watch: only on a recipe (a glb is shown as it is)")
     try:
-        run(model, max_frames=args.max_frames, screenshot=args.screenshot)
+        script = json.loads(Path(args.script).read_text()) if args.script else None
+    except (OSError, ValueError) as e:
+        raise SkinmixerError(f"--script {args.script}: {e}") from None
+    hooks = {"frame_log": args.frame_log, "shots": args.shots, "exit_after_mixes": args.exit_after_mixes,
+             "record": args.record, "script": script}
+    try:
+        run(model, recipe, args.watch, max_frames=args.max_frames, screenshot=args.screenshot, hooks=hooks)
     except RuntimeError as e:
         raise SkinmixerError(str(e)) from None
     return 0
@@ -439,10 +464,20 @@ def build_parser() -> argparse.ArgumentParser:
     rend.add_argument("--fps", type=float, default=15.0, help="frame rate of a GIF or image sequence (default 15)")
     rend.add_argument("--sequence", metavar="DIR", help="also write every frame of the clip as PNGs in DIR")
     rend.set_defaults(run=_cmd_render)
-    view = sub.add_parser("view", parents=[common], help="interactive window: orbit, play clips, LBS/DQS, weights")
-    view.add_argument("model", metavar="MODEL.glb")
-    view.add_argument("--max-frames", type=int, help=argparse.SUPPRESS)     # tests: draw N frames, then exit
+    view = sub.add_parser("view", parents=[common],
+                          help="interactive window on a glb or a recipe: orbit, clips, LBS/DQS, pick joints, edit, re-mix")
+    _add_recipe_arguments(view)
+    view.add_argument("--watch", action="store_true", help="re-mix whenever the recipe or one of its inputs is saved")
+    # Test and recording hooks: draw N frames then exit; a screenshot of the last; a log of
+    # frames and events; a screenshot per full mix; exit after N mixes; every frame saved;
+    # scripted input (skinmixer_viewer.script).
+    view.add_argument("--max-frames", type=int, help=argparse.SUPPRESS)
     view.add_argument("--screenshot", help=argparse.SUPPRESS)
+    view.add_argument("--frame-log", help=argparse.SUPPRESS)
+    view.add_argument("--shots", help=argparse.SUPPRESS)
+    view.add_argument("--exit-after-mixes", type=int, help=argparse.SUPPRESS)
+    view.add_argument("--record", help=argparse.SUPPRESS)
+    view.add_argument("--script", help=argparse.SUPPRESS)
     view.set_defaults(run=_cmd_view)
     samples = sub.add_parser("samples", parents=[common], help="write the generated sample characters and demo recipes")
     samples.add_argument("--out", default="sample_assets", metavar="DIR", help="output folder (default sample_assets)")

@@ -38,6 +38,34 @@ def _view(yaw: float, pitch: float) -> np.ndarray:
     return rx @ ry
 
 
+def camera(size, bounds, yaw: float = 35.0, pitch: float = 12.0) -> tuple[np.ndarray, np.ndarray]:
+    """(4, 4) model-view-projection (orthographic) of a ``size`` (width, height) frame that
+    frames ``bounds`` ((3,), (3,)) seen from ``yaw`` / ``pitch`` degrees, and its (3, 3) view
+    rotation."""
+    rot = _view(yaw, pitch)
+    lo, hi = np.asarray(bounds[0]), np.asarray(bounds[1])
+    centre = (lo + hi) / 2
+    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    ext = np.abs((corners - centre) @ rot.T).max(axis=0) * 1.08
+    aspect = size[0] / size[1]
+    scale = max(ext[0] / aspect, ext[1], 1e-9)
+    mvp = np.eye(4)
+    mvp[:3, :3] = rot / scale
+    mvp[0] /= aspect
+    mvp[:3, 3] = -(rot @ centre) / scale
+    mvp[0, 3] /= aspect
+    mvp[2] *= -0.5 * scale / max(ext[2], 1e-9)
+    return mvp, rot
+
+
+def project(size, points: np.ndarray, bounds, yaw: float = 35.0, pitch: float = 12.0) -> np.ndarray:
+    """(n, 2) pixel positions (x right, y down, from the top-left corner) of model-space
+    ``points`` (n, 3) in a ``size`` frame drawn with the same ``bounds`` and angles."""
+    mvp, _ = camera(size, bounds, yaw, pitch)
+    ndc = np.asarray(points, dtype=np.float64) @ mvp[:3, :3].T + mvp[:3, 3]
+    return np.stack([(ndc[:, 0] + 1) * size[0] / 2, (1 - ndc[:, 1]) * size[1] / 2], axis=1)
+
+
 class Renderer:
     """Draws one model; reuse it for many frames.
 
@@ -155,6 +183,14 @@ class Renderer:
         # Back in the model's corner order (the buffers are grouped by material).
         return np.frombuffer(out.read(), dtype=np.float32).reshape(-1, 3).astype(np.float64)[self.corner_order]
 
+    def camera(self, bounds, yaw: float = 35.0, pitch: float = 12.0) -> tuple[np.ndarray, np.ndarray]:
+        """:func:`camera` for this renderer's size."""
+        return camera(self.size, bounds, yaw, pitch)
+
+    def project(self, points: np.ndarray, bounds, yaw: float = 35.0, pitch: float = 12.0) -> np.ndarray:
+        """:func:`project` for this renderer's size."""
+        return project(self.size, points, bounds, yaw, pitch)
+
     def render(self, clip=None, time: float = 0.0, skinning: str = "lbs", yaw: float = 35.0, pitch: float = 12.0,
                bounds=None, heat_joint: int = -1, skeleton: bool = False) -> np.ndarray:
         """(H, W, 3) uint8 image; ``bounds`` (lo, hi) frames the camera (default: this pose's bbox)."""
@@ -163,19 +199,7 @@ class Renderer:
         if bounds is None:
             p = lbs(self.model.mesh.positions, self.model.skin, M)
             bounds = (p.min(0), p.max(0))
-        rot = _view(yaw, pitch)
-        lo, hi = np.asarray(bounds[0]), np.asarray(bounds[1])
-        centre = (lo + hi) / 2
-        corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-        ext = np.abs((corners - centre) @ rot.T).max(axis=0) * 1.08
-        aspect = self.size[0] / self.size[1]
-        scale = max(ext[0] / aspect, ext[1], 1e-9)
-        mvp = np.eye(4)
-        mvp[:3, :3] = rot / scale
-        mvp[0] /= aspect
-        mvp[:3, 3] = -(rot @ centre) / scale
-        mvp[0, 3] /= aspect
-        mvp[2] *= -0.5 * scale / max(ext[2], 1e-9)
+        mvp, rot = self.camera(bounds, yaw, pitch)
         prog = self.progs[skinning]
         prog["u_mvp"].write(mvp.T.astype("f4").tobytes())
         prog["u_view_rot"].write(rot.T.astype("f4").tobytes())
