@@ -8,6 +8,7 @@ import shutil
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,7 +21,7 @@ SAMPLES = ROOT / "sample_assets"
 SIZE = (1024, 768)
 
 
-def _recipe(tmp_path, name, **models) -> "Path":
+def _recipe(tmp_path, name, **models) -> Path:
     d = json.loads((SAMPLES / f"{name}.mix.json").read_text())
     for k, m in d["models"].items():
         m["path"] = str(SAMPLES / m["path"])
@@ -57,7 +58,7 @@ def _view(display, *args, wait=True, timeout=180):
     return r
 
 
-def _script(tmp_path, steps) -> "Path":
+def _script(tmp_path, steps) -> Path:
     path = tmp_path / f"script-{len(list(tmp_path.glob('script-*')))}.json"
     path.write_text(json.dumps(steps))
     return path
