@@ -349,7 +349,9 @@ class App:
                               WHITE))
             if st.note:
                 lines.append((st.note, WHITE))
-            if self.result is not None and self.result.report.get("mesh"):
+            if self.result is not None and self.result.kind == "preview":
+                lines.append(("preview: the inputs' kept faces, seams open", WHITE))
+            elif self.result is not None and self.result.report.get("mesh"):
                 m = self.result.report["mesh"]
                 lines.append((f"faces {m.get('faces')}, junction {m.get('junction_faces')}, open seam edges "
                               f"{m.get('open_seam_edges')}, warnings {len(self.result.warnings)}", WHITE))
