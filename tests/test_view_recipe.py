@@ -67,7 +67,7 @@ def _script(tmp_path, steps) -> Path:
 def _pick(x, y, inputs=False) -> list:
     """Script: wait for the model, the rest pose, (the inputs,) the cursor at x, y, a click."""
     return [{"wait": "result"}, {"rest": True}, *([{"inputs": True}] if inputs else []), {"cursor": [x, y]},
-            {"frames": 2}, {"click": True}, {"exit": True}]
+            {"frames": 2}, {"click": True}, {"clipboard": True}, {"exit": True}]
 
 
 def _events(log):
@@ -117,9 +117,12 @@ def test_watch_remixes_on_save_and_keeps_the_last_good_result(tmp_path, display)
     ev = _events(log)
     kinds = [e["kind"] for e in ev if e.get("event") == "result"]
     assert kinds == ["preview", "full", "preview", "full"]
-    # A frame count bounds each swap: the full mix is on screen within a few seconds of frames.
+    # A frame count bounds each swap: the full mix is on screen within a few seconds of frames
+    # of the start, and of the save.
     first_full = next(e["frame"] for e in ev if e.get("event") == "result" and e["kind"] == "full")
-    assert first_full < 400
+    changed = next(e["frame"] for e in ev if e.get("event") == "changed")
+    second_full = [e["frame"] for e in ev if e.get("event") == "result" and e["kind"] == "full"][1]
+    assert first_full < 400 and 0 < second_full - changed < 400
     # The smaller horse covers less of the same camera's frame.
     a, b = _foreground(shots / "mix-1.png"), _foreground(shots / "mix-2.png")
     assert b < 0.85 * a, (a, b)
@@ -155,14 +158,14 @@ def test_picking_the_joint_under_the_cursor(tmp_path, display):
     j = m.skeleton.index("lowerarm.l")
     x, y = project(SIZE, joints[[j]], box)[0]
     r = _view(display, SAMPLES / "humanoid.glb", "--script", _script(tmp_path, _pick(x, y)))
-    assert r.stdout.strip().splitlines() == ["humanoid:lowerarm.l"]
+    assert r.stdout.strip().splitlines() == ["humanoid:lowerarm.l", "clipboard: humanoid:lowerarm.l"]
     # The recipe's inputs: the human left, the dog right, each in half the window.
     recipe = _recipe(tmp_path, "humanoid_tail")
     dog, joints, box = _rest_joints(SAMPLES / "quadruped.glb")
     k = dog.skeleton.index("tail_02")
     x, y = project((SIZE[0] // 2, SIZE[1]), joints[[k]], box)[0]
     r = _view(display, recipe, "--script", _script(tmp_path, _pick(x + SIZE[0] // 2, y, inputs=True)))
-    assert r.stdout.strip().splitlines() == ["dog:tail_02"]
+    assert r.stdout.strip().splitlines() == ["dog:tail_02", "clipboard: dog:tail_02"]
 
 
 @pytest.mark.slow

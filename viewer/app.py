@@ -382,8 +382,10 @@ class App:
             now = time.perf_counter()
             dt, last = now - last, now
             if self.session is not None:
-                error = self.session.error
+                error, changes = self.session.error, self.session.changes
                 res = self.session.poll()
+                if self.session.changes != changes:
+                    self._event(event="changed")
                 if self.session.error and self.session.error != error:
                     self._event(event="error", error=self.session.error, mixes=self.session.mixes)
                 if res is not None:

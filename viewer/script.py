@@ -8,7 +8,8 @@ side; ``{"cursor": [x, y]}`` the real cursor put there (glfw warps the X pointer
 the motion event of its own warp, so the position is read back from the X server, as a
 mouse move would deliver it); ``{"glide": [x, y], "frames": n}`` the cursor moved there
 over n frames; ``{"click": true}``; ``{"key": "period"}`` a key press (glfw's KEY_ names);
-``{"camera": [yaw, pitch]}`` the view angles in degrees; ``{"exit": true}``.
+``{"camera": [yaw, pitch]}`` the view angles in degrees; ``{"clipboard": true}`` prints
+what the clipboard holds; ``{"exit": true}``.
 """
 
 from __future__ import annotations
@@ -67,6 +68,8 @@ class Script:
             app.on_button(glfw.MOUSE_BUTTON_LEFT, glfw.RELEASE)
         elif "key" in s:
             app.on_key(getattr(glfw, f"KEY_{s['key'].upper()}"), glfw.PRESS)
+        elif s.get("clipboard"):
+            print(f"clipboard: {glfw.get_clipboard_string(app.win).decode()}", flush=True)
         elif "camera" in s:
             st.yaw, st.pitch = (float(v) for v in s["camera"])
         elif s.get("exit"):

@@ -44,6 +44,7 @@ class MixSession:
         self.error = ""
         self.state = "idle"                 # "preview", "full" (running) or "idle"
         self.mixes = 0                      # mixes ended: a full result, or a failure at either step
+        self.changes = 0                    # saves seen by the watch
         self.origins: dict[str, str] = {}    # output joint -> "model:joint" (from `skinmixer plan`)
         self._proc = None
         self._plan = None
@@ -119,6 +120,7 @@ class MixSession:
         if self.watch and now - self._checked > 0.25:        # a few stats, four times a second
             self._checked = now
             if self._stamp != self._current_stamp():
+                self.changes += 1
                 self.start()
                 return None
         self._poll_plan()
