@@ -32,6 +32,8 @@ FPS = 30
 WINDOW = Completion().window          # weights of the neighbours at distance 1 and 2 (section 8.1)
 CROSSFADE = Completion().crossfade    # frames over which a jump between keyframes is blended
 JUMP_COST = Completion().jump_cost    # Viterbi cost of leaving the candidate clip's frame order
+MOVING, STILL = 0.5, 0.25               # activities (over the model's mean) of a moving driver, a still part
+ACTIVITY_SPAN = 15                    # frames over which a candidate's and the driver's activity are averaged
 
 
 def frame_times(clip: Clip, fps: int = FPS) -> np.ndarray:
@@ -105,6 +107,21 @@ class _Candidates:
         self.next = np.concatenate([_window_index(len(c), lp)[:, 3] + s for c, lp, s in
                                     zip(self.local, self.loop, np.cumsum([0] + [len(c) for c in self.local])[:-1])])
 
+    def activity(self, joints: np.ndarray) -> np.ndarray:
+        """(N,) how active ``joints`` (n,) of this model are in each candidate frame: their mean
+        angular speed towards the frame the clip plays next, over its mean on all frames
+        (1: as active as usual for this model, 0: still). The mean, not the median: a model
+        with a long idle clip has a median speed near zero."""
+        speed = _angular_speed(self.all_local[:, joints], self.all_local[self.next][:, joints])
+        # Averaged over the frames the clip plays next: a part is judged by the motion it
+        # starts, not by one frame (a walk passes through slow frames).
+        total, c = speed.copy(), np.arange(len(speed))
+        for _ in range(ACTIVITY_SPAN - 1):
+            c = self.next[c]
+            total += speed[c]
+        speed = total / ACTIVITY_SPAN
+        return speed / max(float(speed.mean()), 1e-6)
+
     def follow_path(self, path: np.ndarray, blend: int = CROSSFADE) -> list[tuple[int, np.ndarray]]:
         """Jumps of a keyframe path and, for each, the frames the old clip would have played."""
         out = []
@@ -116,6 +133,14 @@ class _Candidates:
                     cont.append(c)
                 out.append((t, np.array(cont)))
         return out
+
+
+def _angular_speed(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(F,) mean over joints of the angle (degrees) between rotations a and b (F, n, 4)."""
+    if not a.shape[1]:
+        return np.zeros(len(a))
+    dot = np.abs(np.sum(a * b, axis=-1)).clip(0, 1)
+    return np.degrees(2 * np.arccos(dot)).mean(axis=1)
 
 
 def _crossfade_shift(frames: np.ndarray, path: np.ndarray, jumps) -> np.ndarray:
@@ -214,17 +239,33 @@ def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps) ->
     local_i = _rotations(src, clip, times)
     tgt, cf = plan.bone_maps[model_name]
     target_g, w_i = _mapped_globals(local_i, tgt, cf, sk_r)
+    opt = plan.recipe.completion
+    drive = None
+    if opt.activity > 0:
+        # The driver's activity in each frame against its model's usual (all its clips).
+        if model_name not in candidates:
+            candidates[model_name] = _Candidates(plan, model_name, fps)
+        own = candidates[model_name]
+        js = np.unique(driver[driver >= 0])
+        nxt = np.minimum(np.arange(len(times)) + 1, len(times) - 1)
+        usual = float(_angular_speed(own.all_local[:, js], own.all_local[own.next][:, js]).mean())
+        drive = _angular_speed(local_i[:, js], local_i[nxt][:, js])
+        drive[-1] = drive[-2] if len(drive) > 1 else drive[-1]      # the last frame has no next
+        # The same span as the candidates', centred.
+        k = np.ones(ACTIVITY_SPAN) / ACTIVITY_SPAN
+        drive = np.convolve(np.pad(drive, ACTIVITY_SPAN // 2, mode="edge"), k, mode="valid")[:len(times)]
+        drive = drive / max(usual, 1e-6)
     out = []
     scale = max(1.0, float(np.abs(sk_r.translations).max()))
     for m, joints in by_model.items():
         if m not in candidates:
             candidates[m] = _Candidates(plan, m, fps)
         cand = candidates[m]
-        opt = plan.recipe.completion
-        path, _ = choose_keyframes(target_g, _loops(local_i), cand.mapped, cand.loop, w_i * cand.weight,
-                                   window=opt.window, jump_cost=opt.jump_cost)
-        follow = cand.follow_path(path, opt.crossfade)
         ks, jm = (np.array(x, dtype=np.int64) for x in zip(*joints))
+        act = (drive, cand.activity(jm), opt.activity) if drive is not None else None
+        path, _ = choose_keyframes(target_g, _loops(local_i), cand.mapped, cand.loop, w_i * cand.weight,
+                                   window=opt.window, jump_cost=opt.jump_cost, activity=act)
+        follow = cand.follow_path(path, opt.crossfade)
         rw = _crossfade(cand.all_local[:, jm], path, follow)
         rk, rp = _bind_rotations(sk_r, ks)
         r = _smooth(quat_normalize(quat_mul(rp * [-1, -1, -1, 1], quat_mul(rw, rk))))
@@ -363,7 +404,7 @@ def _loops(local: np.ndarray) -> bool:
 
 def choose_keyframes(target_g: np.ndarray, target_loop: bool, cand_g: list[np.ndarray], cand_loop: list[bool],
                      weight: np.ndarray, window: tuple[float, float] = WINDOW,
-                     jump_cost: float = JUMP_COST) -> tuple[np.ndarray, np.ndarray]:
+                     jump_cost: float = JUMP_COST, activity=None) -> tuple[np.ndarray, np.ndarray]:
     """Pick one candidate frame per target frame.
 
     Parameters
@@ -373,6 +414,10 @@ def choose_keyframes(target_g: np.ndarray, target_loop: bool, cand_g: list[np.nd
     weight : (K,) joint weights
     window : weights of the neighbour frames at distance 1 and 2
     jump_cost : Viterbi cost of a jump (0 gives the paper's per-frame argmax)
+    activity : optional ((T,) the driver's activity per target frame, (C,) the completed
+        part's per candidate frame, weight): both relative to their models' means; a
+        still candidate frame (under ``STILL``) costs ``weight`` where the driver moves (over
+        ``MOVING``): a moving driver gets a moving part, not a statue (issue 15)
 
     Returns
     -------
@@ -389,6 +434,11 @@ def choose_keyframes(target_g: np.ndarray, target_loop: bool, cand_g: list[np.nd
     for k, wgt in zip(range(5), (window[1], window[0], 1.0, window[0], window[1])):
         scores += wgt * S[tw[:, k]][:, cw[:, k]]
     scores /= 1.0 + 2 * sum(window)
+    if activity is not None:
+        drive, part, lam = activity
+        # Only stillness under a moving driver costs: an active part is not pushed to match
+        # the driver's every change (short active clips would then be jumped between).
+        scores -= lam * ((drive[:, None] >= MOVING) & (part[None, :] < STILL))
     # Viterbi: following the candidate's own next frame is free, any other move costs jump_cost.
     # The last frame of a clip that does not loop has no next frame: holding it is a jump
     # like any other, or a completed part parks there for the rest of the clip (issue 15).

@@ -99,6 +99,9 @@ class Completion:
                                             "(0: the paper's per-frame argmax)")
     crossfade: int = _opt(6, 0, 60, "frames over which each remaining jump between keyframes is blended",
                           kind="int", unit="frames")
+    activity: float = _opt(0.2, 0.0, 10.0, "cost of a still completed part (angular speed under 1/4 of its "
+                                            "model's mean) while the driver moves (over 1/2 of its own): 0 is "
+                                            "the paper's score")
 
 
 def _number(x) -> bool:

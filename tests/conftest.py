@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import json
 import os
@@ -188,3 +189,25 @@ def pytest_terminal_summary(terminalreporter):
         terminalreporter.write_line(
             f"godot import check: {len(seen)} outputs imported by Godot 3 and compared (bones, clips, joints); worst "
             f"joint world-transform difference {worst[1]['worst']:.2e} ({worst[0]})")
+
+
+@contextlib.contextmanager
+def virtual_display(size: str = "1280x900x24"):
+    """A display of a fresh Xvfb (its number picked by Xvfb itself) for the window tests:
+    yields ":N"; skips without Xvfb or glfw (fails in strict mode)."""
+    if shutil.which("Xvfb") is None:
+        tool_missing("Xvfb not installed (apt-get install xvfb); .ci/run installs it")
+    pytest.importorskip("glfw")
+    # Xvfb writes its display number to the pipe once it accepts clients.
+    ready, w = os.pipe()
+    xvfb = subprocess.Popen(["Xvfb", "-displayfd", str(w), "-screen", "0", size, "-nolisten", "tcp"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, pass_fds=(w,))
+    os.close(w)
+    try:
+        with os.fdopen(ready) as f:
+            number = f.readline().strip()
+        assert number.isdigit(), f"Xvfb did not start (exit code {xvfb.poll()})"
+        yield f":{number}"
+    finally:
+        xvfb.terminate()
+        xvfb.wait(timeout=60)

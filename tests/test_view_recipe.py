@@ -4,7 +4,6 @@ parts (picking, edits, overlay) are tested headless."""
 
 import json
 import os
-import shutil
 import subprocess
 import sys
 import time
@@ -13,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import ROOT, tool_missing
+from conftest import ROOT, virtual_display
 from skinmixer.gltf import read
 from skinmixer.skinning import global_transforms, lbs, local_poses, skinning_matrices
 
@@ -33,19 +32,8 @@ def _recipe(tmp_path, name, **models) -> Path:
 
 @pytest.fixture(scope="module")
 def display():
-    if shutil.which("Xvfb") is None:
-        tool_missing("Xvfb not installed (apt-get install xvfb); .ci/run installs it")
-    pytest.importorskip("glfw")
-    ready, w = os.pipe()
-    xvfb = subprocess.Popen(["Xvfb", "-displayfd", str(w), "-screen", "0", "1280x900x24", "-nolisten", "tcp"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, pass_fds=(w,))
-    os.close(w)
-    with os.fdopen(ready) as f:
-        number = f.readline().strip()
-    assert number.isdigit(), f"Xvfb did not start (exit code {xvfb.poll()})"
-    yield f":{number}"
-    xvfb.terminate()
-    xvfb.wait(timeout=60)
+    with virtual_display() as d:
+        yield d
 
 
 def _view(display, *args, wait=True, timeout=180):

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import tool_missing
+from conftest import tool_missing, virtual_display
 
 ROOT = Path(__file__).resolve().parents[1]
 GOLDENS = ROOT / "tests" / "goldens"
@@ -170,21 +170,8 @@ if __name__ == "__main__" and "--regenerate" in sys.argv:
 @pytest.mark.gpu
 def test_view_window_under_xvfb(tmp_path):
     import os
-    import shutil
     import subprocess
-    if shutil.which("Xvfb") is None:
-        tool_missing("Xvfb not installed (apt-get install xvfb); .ci/run installs it")
-    pytest.importorskip("glfw")
-    # Xvfb picks a free display and writes its number to the pipe once it accepts clients.
-    ready, w = os.pipe()
-    xvfb = subprocess.Popen(["Xvfb", "-displayfd", str(w), "-screen", "0", "800x600x24", "-nolisten", "tcp"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, pass_fds=(w,))
-    os.close(w)
-    try:
-        with os.fdopen(ready) as f:
-            number = f.readline().strip()
-        assert number.isdigit(), f"Xvfb did not start (exit code {xvfb.poll()})"
-        display = f":{number}"
+    with virtual_display("800x600x24") as display:
         shot = tmp_path / "view.png"
         env = dict(os.environ, DISPLAY=display)
         r = subprocess.run([sys.executable, "-m", "skinmixer", "view", str(SAMPLES / "bird.glb"), "--max-frames", "4",
@@ -193,9 +180,6 @@ def test_view_window_under_xvfb(tmp_path):
         from PIL import Image
         img = np.asarray(Image.open(shot).convert("RGB")).astype(int)
         assert (np.abs(img - img[0, 0]).sum(axis=2) > 30).mean() > 0.01      # the bird is drawn
-    finally:
-        xvfb.terminate()
-        xvfb.wait(timeout=60)
     env = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
     r = subprocess.run([sys.executable, "-m", "skinmixer", "view", str(SAMPLES / "bird.glb")], env=env,
                        capture_output=True, text=True, timeout=60)

@@ -1,4 +1,5 @@
-"""The report's per-clip figures (contract 3): far-field error and jitter ratio."""
+"""The report's per-clip figures (contract 3): far-field error, jitter ratios, part-frame motion,
+mesh stretch, frozen fractions."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ import numpy as np
 from ..animation import frame_times
 from ..model import Clip, Model
 from ..skinning import global_transforms, local_poses, poses
-from ..transforms import invert_affine
+from ..transforms import invert_affine, quat_conj, quat_mul
 
 
 def part_tops(parents: np.ndarray, driven: np.ndarray) -> np.ndarray:
@@ -189,3 +190,118 @@ def source_frozen_fraction(plan, joints: np.ndarray, cache: dict) -> float:
                           if total else 1.0)
         out = max(out, cache[key])
     return float(out)
+
+
+# --- part-frame motion (contract 3: local_jitter_ratio, angular_jitter_ratio, activity_ratio) ---
+
+def _rotvecs(R: np.ndarray) -> np.ndarray:
+    """(F-1, n, 3) rotation vectors (radians) from each frame's local rotations R (F, n, 4) to
+    the next's, in the joint's own frame (a constant change of frame keeps their lengths and
+    the lengths of their differences)."""
+    q = quat_mul(quat_conj(R[:-1]), R[1:])
+    q = np.where(q[..., 3:] < 0, -q, q)
+    v = q[..., :3]
+    s = np.linalg.norm(v, axis=-1, keepdims=True)
+    angle = 2 * np.arctan2(s, q[..., 3:])
+    return np.where(s > 1e-12, v / np.maximum(s, 1e-300) * angle, 2 * v)
+
+
+def _rigid(G: np.ndarray) -> np.ndarray:
+    """(..., 4, 4) the rigid part (scale taken out per axis) of affine transforms."""
+    out = G.copy()
+    out[..., :3, :3] = G[..., :3, :3] / np.linalg.norm(G[..., :3, :3], axis=-2, keepdims=True)
+    return out
+
+
+def _motion(skeleton, clip: Clip | None, times, joints: np.ndarray, tops: np.ndarray) -> tuple[float, float, float]:
+    """(mean second difference of positions in the rigid frame of each joint's top, mean
+    angular acceleration in degrees / frame², mean angular speed in degrees / frame) of
+    ``joints`` (n,) of a skeleton over a clip sampled at ``times`` (30 fps); NaN where the clip
+    is too short. Positions are in the skeleton's units."""
+    if len(times) < 3 or not len(joints):
+        return float("nan"), float("nan"), float("nan")
+    T, R, S = local_poses(skeleton, clip, times)
+    G = global_transforms(skeleton, T, R, S)
+    local = invert_affine(_rigid(G[:, tops])) @ G[:, joints]          # (F, n, 4, 4)
+    jitter = float(np.linalg.norm(np.diff(local[..., :3, 3], n=2, axis=0), axis=2).mean())
+    w = _rotvecs(R[:, joints])
+    speed = float(np.degrees(np.linalg.norm(w, axis=-1)).mean())
+    accel = float(np.degrees(np.linalg.norm(np.diff(w, axis=0), axis=-1)).mean())
+    return jitter, accel, speed
+
+
+def _source_motion(plan, joints: np.ndarray, tops: np.ndarray, cache: dict) -> tuple[float, float, float]:
+    """:func:`_motion` of output ``joints`` (n,) (with their ``tops``) over their source: the
+    same joints, in the frames of their tops' joints of the same model, over every frame of
+    that model's clips (means weighted by frames); positions in the output's units (the plan's
+    models are the prepared inputs). Each model's part is one entry of ``cache``."""
+    by_model: dict[str, list[tuple[int, int]]] = {}
+    index = {m: {n: j for j, n in enumerate(plan.models[m].skeleton.names)} for m in plan.models}
+    for k, top in zip(joints, tops):
+        o = next((x for x in plan.origins[k] if x.model == plan.drivers[k]), plan.origins[k][0])
+        t = next((x for x in plan.origins[top] if x.model == o.model), None)
+        by_model.setdefault(o.model, []).append((index[o.model][o.joint], index[o.model][t.joint] if t else -1))
+    sums, weights = np.zeros(3), np.zeros(3)
+    for name, pairs in sorted(by_model.items()):
+        key = ("motion", name, tuple(sorted(pairs)))
+        if key not in cache:
+            m = plan.models[name]
+            js = np.array([j for j, _ in pairs])
+            # A top outside the model (no origin there): its joint's own root frame.
+            ts = np.array([t if t >= 0 else j for j, t in pairs])
+            per = []
+            for c in m.clips:
+                times = frame_times(c)
+                f = _motion(m.skeleton, c, times, js, ts)
+                if not np.isnan(f[0]):
+                    per.append((len(times), f))
+            cache[key] = per
+        for n, f in cache[key]:
+            sums += n * len(pairs) * np.array(f)
+            weights += n * len(pairs)
+    return tuple(float(s / w) if w else float("nan") for s, w in zip(sums, weights))
+
+
+def part_motion(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: float, cache: dict) -> dict:
+    """Contract 3's part-frame figures of one output clip, for the joints completed from other
+    models (not ``driven`` (K,)): ``local_jitter_ratio`` (positions in the rigid frame of the
+    part's top joint), ``angular_jitter_ratio`` (angular acceleration of the local rotations),
+    ``activity_ratio`` (mean angular speed), each output over source; and
+    ``driver_activity``: the driven joints' mean angular speed in this clip over its median
+    over their model's clips (above 1: the driver is more active than usual, so the
+    completed part should move too). ``cache`` keeps the source figures between clips."""
+    completed = np.nonzero(~driven)[0]
+    out = {"local_jitter_ratio": 1.0, "angular_jitter_ratio": 1.0, "activity_ratio": 1.0, "driver_activity": 1.0}
+    if not len(completed) or not clip.tracks:
+        return out
+    tops = part_tops(model.skeleton.parents, ~driven)[completed]
+    times = clip.tracks[0].times
+    o = _motion(model.skeleton, clip, times, completed, tops)
+    s = _source_motion(plan, completed, tops, cache)
+
+    def ratio(a, b, scale=1.0):
+        if np.isnan(a) or np.isnan(b):
+            return 1.0
+        if b * scale <= 1e-12:
+            return 1.0 if a * scale <= 1e-12 else float("inf")
+        return float(a / b)
+
+    out["local_jitter_ratio"] = ratio(o[0], s[0], 1.0 / diagonal)
+    out["angular_jitter_ratio"] = ratio(o[1], s[1])
+    out["activity_ratio"] = ratio(o[2], s[2])
+    # The driver: this clip's driven joints against their model's other clips.
+    drv = np.nonzero(driven)[0]
+    if len(drv) and len(times) >= 3:
+        name = clip.name.split(".", 1)[0]
+        m = plan.models[name]
+        index = {n: j for j, n in enumerate(m.skeleton.names)}
+        js = np.array([index[next(x for x in plan.origins[k] if x.model == name).joint] for k in drv
+                       if any(x.model == name for x in plan.origins[k])])
+        key = ("driver", name, tuple(js.tolist()))
+        if key not in cache:
+            cache[key] = [_motion(m.skeleton, c, frame_times(c), js, js)[2] for c in m.clips]
+        speeds = [v for v in cache[key] if not np.isnan(v)]
+        here = float(np.degrees(np.linalg.norm(_rotvecs(local_poses(model.skeleton, clip, times)[1][:, drv]),
+                                               axis=-1)).mean())
+        out["driver_activity"] = ratio(here, float(np.median(speeds)) if speeds else float("nan"))
+    return out

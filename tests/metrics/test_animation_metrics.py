@@ -112,3 +112,53 @@ def test_far_field_holds_where_the_fused_joint_keeps_the_receivers_bone_frame():
     (a,) = r.report["animations"]
     assert a["name"] == "man.clip0" and a["far_field_error"] < 1e-5
     assert not any(w["code"] == "far_field" for w in r.report["warnings"])
+
+
+def _driven(plan, name):
+    return np.array([plan.drivers[k] == name and any(o.model == name for o in plan.origins[k])
+                     for k in range(plan.skeleton.n_joints)])
+
+
+def _motion_with(r, clip_name, change):
+    """part_motion of ``clip_name`` of a copy of the mix after ``change(clip, completed joints)``."""
+    from skinmixer.metrics.animation import part_motion
+    model = copy.deepcopy(r.model)
+    clip = model.clip(clip_name)
+    driven = _driven(r.plan, clip_name.split(".")[0])
+    change(clip, np.nonzero(~driven)[0])
+    diag = float(np.linalg.norm(np.ptp(model.mesh.positions, axis=0)))
+    return part_motion(r.plan, model, clip, driven, diag, {})
+
+
+def test_part_motion_sees_a_frozen_part_noise_and_not_a_bounce(centaur):
+    """Contract 3's part-frame figures: a completed part held still has no activity; jitter on
+    its local rotations raises the angular and local jitter; the whole body bounced by its
+    root moves the part's joints globally but not in its top joint's frame."""
+    base = _motion_with(centaur, "horse.walk", lambda c, ks: None)
+    assert 0.3 < base["activity_ratio"] < 3 and base["driver_activity"] == pytest.approx(1.0, abs=0.3)
+
+    def freeze(clip, ks):
+        for t in clip.tracks:
+            if t.joint in ks and t.path == "rotation":
+                t.values[:] = t.values[0]
+    frozen = _motion_with(centaur, "horse.walk", freeze)
+    assert frozen["activity_ratio"] < 0.02 and frozen["angular_jitter_ratio"] < 0.02
+
+    def shake(clip, ks):
+        rng = np.random.default_rng(0)
+        for t in clip.tracks:
+            if t.joint in ks and t.path == "rotation":
+                q = t.values + rng.normal(0, 0.02, t.values.shape)
+                t.values[:] = q / np.linalg.norm(q, axis=1, keepdims=True)
+    shaken = _motion_with(centaur, "horse.walk", shake)
+    assert shaken["angular_jitter_ratio"] > 3 * base["angular_jitter_ratio"]
+    assert shaken["local_jitter_ratio"] > 2 * base["local_jitter_ratio"]
+
+    def bounce(clip, ks):
+        times = clip.tracks[0].times
+        rest = centaur.model.skeleton.translations[0]
+        clip.tracks = [t for t in clip.tracks if not (t.joint == 0 and t.path == "translation")]
+        clip.tracks.append(Track(0, "translation", times.copy(),
+                                 rest + np.outer(np.sin(np.arange(len(times)) * 2.0), [0, 0.05, 0])))
+    bounced = _motion_with(centaur, "horse.walk", bounce)
+    assert bounced["local_jitter_ratio"] == pytest.approx(base["local_jitter_ratio"], rel=1e-6)
