@@ -103,6 +103,7 @@ class _Candidates:
             shifts = [np.zeros((1, m.skeleton.n_joints, 3))]
         self.all_local = np.concatenate(self.local)
         self.all_shift = np.concatenate(shifts)      # (N, J, 3) translation keys off the rest, world-aligned
+        self._activity: dict[bytes, np.ndarray] = {}
         # Frame order inside each candidate clip: where a path that follows its clip goes next.
         self.next = np.concatenate([_window_index(len(c), lp)[:, 3] + s for c, lp, s in
                                     zip(self.local, self.loop, np.cumsum([0] + [len(c) for c in self.local])[:-1])])
@@ -112,7 +113,11 @@ class _Candidates:
         angular speed towards the frame the clip plays next, over its mean on all frames
         (1: as active as usual for this model, 0: still). The mean, not the median: a model
         with a long idle clip has a median speed near zero."""
-        speed = _angular_speed(self.all_local[:, joints], self.all_local[self.next][:, joints])
+        key = np.asarray(joints).tobytes()
+        if key in self._activity:
+            return self._activity[key]
+        mine = self.all_local[:, joints]
+        speed = _angular_speed(mine, mine[self.next])
         # Averaged over the frames the clip plays next: a part is judged by the motion it
         # starts, not by one frame (a walk passes through slow frames).
         total, c = speed.copy(), np.arange(len(speed))
@@ -120,7 +125,8 @@ class _Candidates:
             c = self.next[c]
             total += speed[c]
         speed = total / ACTIVITY_SPAN
-        return speed / max(float(speed.mean()), 1e-6)
+        self._activity[key] = speed / max(float(speed.mean()), 1e-6)
+        return self._activity[key]
 
     def follow_path(self, path: np.ndarray, blend: int = CROSSFADE) -> list[tuple[int, np.ndarray]]:
         """Jumps of a keyframe path and, for each, the frames the old clip would have played."""
@@ -248,7 +254,8 @@ def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps) ->
         own = candidates[model_name]
         js = np.unique(driver[driver >= 0])
         nxt = np.minimum(np.arange(len(times)) + 1, len(times) - 1)
-        usual = float(_angular_speed(own.all_local[:, js], own.all_local[own.next][:, js]).mean())
+        mine = own.all_local[:, js]
+        usual = float(_angular_speed(mine, mine[own.next]).mean())
         drive = _angular_speed(local_i[:, js], local_i[nxt][:, js])
         drive[-1] = drive[-2] if len(drive) > 1 else drive[-1]      # the last frame has no next
         # The same span as the candidates', centred.

@@ -222,8 +222,11 @@ def _motion(skeleton, clip: Clip | None, times, joints: np.ndarray, tops: np.nda
         return float("nan"), float("nan"), float("nan")
     T, R, S = local_poses(skeleton, clip, times)
     G = global_transforms(skeleton, T, R, S)
-    local = invert_affine(_rigid(G[:, tops])) @ G[:, joints]          # (F, n, 4, 4)
-    jitter = float(np.linalg.norm(np.diff(local[..., :3, 3], n=2, axis=0), axis=2).mean())
+    # Each part has one top: invert its frames once, not once per joint.
+    uniq, which = np.unique(tops, return_inverse=True)
+    inv_top = invert_affine(_rigid(G[:, uniq]))                          # (F, u, 4, 4)
+    pos = np.einsum("fnij,fnj->fni", inv_top[:, which], G[:, joints][..., 3])[..., :3]
+    jitter = float(np.linalg.norm(np.diff(pos, n=2, axis=0), axis=2).mean())
     w = _rotvecs(R[:, joints])
     speed = float(np.degrees(np.linalg.norm(w, axis=-1)).mean())
     accel = float(np.degrees(np.linalg.norm(np.diff(w, axis=0), axis=-1)).mean())
@@ -299,7 +302,9 @@ def part_motion(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: fl
                        if any(x.model == name for x in plan.origins[k])])
         key = ("driver", name, tuple(js.tolist()))
         if key not in cache:
-            cache[key] = [_motion(m.skeleton, c, frame_times(c), js, js)[2] for c in m.clips]
+            cache[key] = [float(np.degrees(np.linalg.norm(_rotvecs(local_poses(m.skeleton, c, t)[1][:, js]),
+                                                          axis=-1)).mean()) if len(t) >= 3 else float("nan")
+                          for c in m.clips for t in [frame_times(c)]]
         speeds = [v for v in cache[key] if not np.isnan(v)]
         here = float(np.degrees(np.linalg.norm(_rotvecs(local_poses(model.skeleton, clip, times)[1][:, drv]),
                                                axis=-1)).mean())
