@@ -236,3 +236,39 @@ def test_view_refusals(tmp_path, capsys):
     bad.write_text('{"models": {}}')
     assert main(["view", str(bad)]) == 2                    # refused before any window opens
     assert "bad.mix.json" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_the_watch_sees_an_input_saved(tmp_path):
+    """A MixSession with watching restarts its mixes when an input file (not only the recipe)
+    is saved; a failure keeps the last result and names the error (headless: no window)."""
+    from skinmixer_viewer.session import MixSession
+    src = SAMPLES / "humanoid.glb"
+    mine = tmp_path / "humanoid.glb"
+    mine.write_bytes(src.read_bytes())
+    d = json.loads((SAMPLES / "humanoid_tail.mix.json").read_text())
+    d["models"]["human"]["path"] = str(mine)
+    d["models"]["dog"]["path"] = str(SAMPLES / "quadruped.glb")
+    recipe = tmp_path / "r.mix.json"
+    recipe.write_text(json.dumps(d))
+    s = MixSession(recipe, watch=True)
+    try:
+        def until(cond, seconds=120):
+            end = time.monotonic() + seconds
+            while time.monotonic() < end:
+                res = s.poll()
+                if cond(res):
+                    return res
+                time.sleep(0.05)
+            raise AssertionError("timed out")
+        assert until(lambda r: r is not None and r.kind == "full").model.skeleton.n_joints > 0
+        assert s.changes == 0 and s.origins["pelvis"] == "human:pelvis"
+        time.sleep(0.3)
+        mine.write_bytes(b"not a glb")                   # a broken save of an input
+        until(lambda r: s.error != "")
+        assert s.changes == 1 and "humanoid.glb" in s.error and s.error.startswith("skinmixer: error:")
+        mine.write_bytes(src.read_bytes())
+        until(lambda r: r is not None and r.kind == "full")
+        assert s.changes == 2 and s.error == ""
+    finally:
+        s.close()
