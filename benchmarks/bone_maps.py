@@ -1,6 +1,6 @@
 """Bone maps against the labelled set (tests/bone_map_labels.py): how many of the obvious
 donor-to-receiver joint pairs across studios the plan gets right, per mix and in all, and
-each miss (not a test).
+each miss, with the paper's criteria and with the joints' names and sides as well (not a test).
 
     python benchmarks/bone_maps.py [--json]
 
@@ -20,12 +20,16 @@ sys.path.insert(0, str(ROOT / "tests"))
 from bone_map_labels import LABELS  # noqa: E402
 
 
-def score(name: str) -> tuple[int, int, list[str]]:
-    """(right, labelled, misses as "donor joint -> got (expected ...)") for one mix."""
+MODES = {"paper": {}, "names": {"names": 0.3, "sides": 0.5}}     # recipe "bone_map" options
+
+
+def score(name: str, mode: str = "paper") -> tuple[int, int, list[str]]:
+    """(right, labelled, misses as "donor joint -> got (expected ...)") for one mix, with the
+    paper's criteria or with the names and sides too."""
     from skinmixer.pipeline import plan_recipe
     models, actions, donor, labels = LABELS[name]
     rec = {"models": {k: dict(v, path=str(ASSETS / v["path"])) for k, v in models.items()}, "actions": actions,
-           "animations": "none", "name": name}
+           "animations": "none", "name": name, "bone_map": MODES[mode]}
     plan = plan_recipe(rec)
     target, _ = plan.bone_maps[donor]
     names = plan.models[donor].skeleton.names
@@ -44,19 +48,24 @@ def main():
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
     logging.disable(logging.WARNING)
-    total = [0, 0]
     out = {}
-    for name in LABELS:
-        r, n, misses = score(name)
-        total[0] += r
-        total[1] += n
-        out[name] = {"right": r, "labelled": n, "misses": misses}
+    for mode in MODES:
+        total = [0, 0]
+        out[mode] = {}
+        for name in LABELS:
+            r, n, misses = score(name, mode)
+            total[0] += r
+            total[1] += n
+            out[mode][name] = {"right": r, "labelled": n, "misses": misses}
+            if not args.json:
+                print(f"{mode} {name}: {r}/{n}")
+                for m in misses:
+                    print(f"    {m}")
+        out[mode]["total"] = {"right": total[0], "labelled": total[1], "share": round(total[0] / total[1], 3)}
         if not args.json:
-            print(f"{name}: {r}/{n}")
-            for m in misses:
-                print(f"    {m}")
-    out["total"] = {"right": total[0], "labelled": total[1], "share": round(total[0] / total[1], 3)}
-    print(json.dumps(out, indent=1) if args.json else f"total: {total[0]}/{total[1]} = {total[0] / total[1]:.0%}")
+            print(f"{mode} total: {total[0]}/{total[1]} = {total[0] / total[1]:.0%}")
+    if args.json:
+        print(json.dumps(out, indent=1))
 
 
 if __name__ == "__main__":

@@ -186,19 +186,22 @@ def test_scale_auto_matches_a_replaced_part_else_the_heights():
 def test_bone_maps_on_the_labelled_set_across_studios():
     """Issue 15's labelled set (tests/bone_map_labels.py: 84 obvious donor-to-receiver pairs
     over 7 mixes of skeletons from 5 studios) is well formed, and the maps get at least the
-    share they got when it was written (31 of 84 with the paper's criteria; the issue's
-    target is 90 %): a guard against getting worse while they are improved."""
+    share they got when it was written: 31 of 84 with the paper's criteria, 67 with the
+    joints' names and sides (``bone_map`` names 0.3, sides 0.5); the issue's target is 90 %.
+    A guard against getting worse while they are improved."""
     import sys
     from bone_map_labels import LABELS
     sys.path.insert(0, str(ROOT / "benchmarks"))
     from bone_maps import score
     from skinmixer.gltf import read
-    right = total = 0
+    right, total = {"paper": 0, "names": 0}, 0
     for name, (models, actions, donor, labels) in LABELS.items():
         for spec in models.values():
             asset(spec["path"][:-4])
         names = set(read(asset(models[donor]["path"][:-4])).skeleton.names)
         assert set(labels) <= names, (name, set(labels) - names)
-        r, n, _ = score(name)
-        right, total = right + r, total + n
-    assert total >= 60 and right >= 31, (right, total)
+        for mode in right:
+            r, n, _ = score(name, mode)
+            right[mode] += r
+        total += n
+    assert total >= 60 and right["paper"] >= 31 and right["names"] >= 67, (right, total)
