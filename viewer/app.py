@@ -40,7 +40,6 @@ _YAW, _PITCH = 35.0, 12.0        # the camera's start, and where R puts it back
 class _ViewState:
     """What the window shows and the mouse drags in progress; the callbacks change it, each frame reads it."""
 
-    clip: int                                    # index into model.clips, -1 for the rest pose
     t: float = 0.0                               # seconds since the clip's start
     play: bool = True
     yaw: float = _YAW
@@ -114,7 +113,8 @@ class App:
             self.session = MixSession(self.recipe, watch=watch)
         else:
             self.views = [_View(model, self.size, self.ctx, model.name, [model.name] * model.skeleton.n_joints)]
-        self.st = _ViewState(clip=0 if model is not None and model.clips else -1)
+        self.st = _ViewState()
+        # The clip shown, by name (None: the rest pose): a new mix keeps it where it has it.
         self.clip_name = model.clips[0].name if model is not None and model.clips else None
         self.screen_fbo = None
         self._bind_controls()
