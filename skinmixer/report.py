@@ -22,11 +22,20 @@ FUSION_FACTS = ("voxel", "voxel_nominal", "grid", "loops_cut", "loops_junction",
 
 
 def skeleton_section(plan) -> dict:
-    """Joint and root counts, and every model's bone map {joint: [output joint, confidence]}."""
+    """Joint and root counts, every model's bone map {joint: [output joint, confidence]}, and
+    per model a summary of the confidences of the joints the map had to guess (not copied or
+    fused): {"guessed", "mean", "min"} (issue 15's ``bone_map_confidence``; 1 where none is)."""
     sk = plan.skeleton
+    summary = {}
+    for m, (tg, cf) in plan.bone_maps.items():
+        kept = plan.kept[m]
+        guessed = np.asarray(cf)[~kept] if len(cf) else np.zeros(0)
+        summary[m] = {"guessed": int(len(guessed)), "mean": round(float(guessed.mean()), 4) if len(guessed) else 1.0,
+                      "min": round(float(guessed.min()), 4) if len(guessed) else 1.0}
     return {"joints": sk.n_joints, "roots": int((sk.parents < 0).sum()),
             "bone_map": {m: {plan.models[m].skeleton.names[j]: [sk.names[int(tg[j])], round(float(cf[j]), 6)]
-                             for j in range(len(tg))} for m, (tg, cf) in plan.bone_maps.items()}}
+                             for j in range(len(tg))} for m, (tg, cf) in plan.bone_maps.items()},
+            "bone_map_confidence": summary}
 
 
 def mesh_section(plan, surf, model: Model, provenance=None) -> dict:

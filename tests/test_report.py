@@ -2,6 +2,9 @@
 
 import json
 
+import numpy as np
+import pytest
+
 from conftest import ROOT, mixed_sample
 from skinmixer import mix
 from skinmixer.report import FUSION_FACTS
@@ -29,3 +32,14 @@ def test_preview_report_says_so_and_measures_nothing_it_did_not_do():
     m = r.report["mesh"]
     assert m["preview"] is True and m["junction_faces"] == 0 and m["open_seam_edges"] is None
     assert m["faces"] == r.model.mesh.n_faces and r.report["animations"] == []
+
+
+def test_bone_map_confidence_summarizes_the_guessed_joints():
+    r = mixed_sample("centaur")
+    conf = r.report["skeleton"]["bone_map_confidence"]
+    assert set(conf) == set(r.plan.models)
+    for m, c in conf.items():
+        tg, cf = r.plan.bone_maps[m]
+        guessed = np.asarray(cf)[~r.plan.kept[m]]
+        assert c["guessed"] == len(guessed) and 0 <= c["min"] <= c["mean"] <= 1
+        assert c["mean"] == pytest.approx(guessed.mean() if len(guessed) else 1.0, abs=1e-4)
