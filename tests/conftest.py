@@ -100,6 +100,7 @@ def any_asset(request) -> Path:
 # tests are: the full real-asset mixes and whatever takes over about a second.
 _MARK_BY_CALL = {"assert_valid": "validator", "validate": "validator", "_blender": "blender",
                  "_blender_many": "blender", "godot_import": "godot", "godot_run": "godot",
+                 "godot_exe": "godot", "godot_export_pack": "godot",
                  "_ctx": "gpu", "contact_sheet": "gpu"}
 _MARK_BY_FIXTURE = {"ctx": "gpu"}
 _IMPLIES = {"blender": "slow", "godot": "slow"}

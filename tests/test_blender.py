@@ -102,6 +102,8 @@ def test_blender_imports_a_mix(tmp_path):
 ADDON = Path(__file__).parents[1] / "integrations" / "blender" / "skinmixer_addon.py"
 
 
+@pytest.mark.blender
+@pytest.mark.slow
 def test_blender_addon_imports_a_recipe_and_exports_inputs(tmp_path):
     """The add-on, installed and enabled as a user would in Blender 3.4 (headless): File >
     Import > SkinMixer recipe runs the mix and imports the glb with its actions; a broken

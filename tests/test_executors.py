@@ -34,6 +34,7 @@ def test_parse_executor():
         parse_executor("local:2", send_inputs=True)
 
 
+@pytest.mark.slow
 def test_unreachable_scheduler_is_one_line(tmp_path, capsys):
     pytest.importorskip("distributed")
     src = _recipes(tmp_path, ["humanoid_tail"])
