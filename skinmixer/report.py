@@ -10,7 +10,8 @@ import numpy as np
 
 from . import __version__
 from .metrics import far_field_error, jitter_ratio, junction_faces, model_mesh_metrics, seam_band, weight_metrics
-from .metrics.animation import frozen_fraction, mesh_stretch, part_motion, source_frozen_fraction, stretch_edges
+from .metrics.animation import (foot_figures, frozen_fraction, mesh_stretch, part_motion, source_frozen_fraction,
+                                stretch_edges)
 from .metrics.guards import animation_warnings, contact_warnings, mesh_warnings, scale_warnings
 from .metrics.mesh import face_provenance
 from .model import Model
@@ -86,6 +87,7 @@ def animation_section(plan, surf, model: Model, provenance=None) -> list[dict]:
                                                        src_verts, diag),
                     "jitter_ratio": jitter_ratio(plan, model, clip, source_joint >= 0, diag, cache),
                     **part_motion(plan, model, clip, source_joint >= 0, diag, motion_cache),
+                    **foot_figures(plan, model, clip, source_joint >= 0, diag, motion_cache),
                     "mesh_stretch": mesh_stretch(model, clip, edges=out_edges),
                     "source_mesh_stretch": _source_stretch(plan, names, src_name, clip_name, stretch_cache),
                     "frozen_fraction": frozen_fraction(model, clip, np.nonzero(source_joint < 0)[0]),

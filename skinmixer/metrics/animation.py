@@ -310,3 +310,73 @@ def part_motion(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: fl
                                                axis=-1)).mean())
         out["driver_activity"] = ratio(here, float(np.median(speeds)) if speeds else float("nan"))
     return out
+
+
+# --- feet (contract 3: foot_slide, foot_below_ground; issue 16) --------------------------------
+
+FOOT_BAND = 0.15          # a foot is a chain end within this share of the skeleton's height from its lowest joint
+CONTACT = 0.01            # in contact: within this share of the diagonal of the foot's lowest height
+
+
+def feet(skeleton, joints: np.ndarray) -> np.ndarray:
+    """(f,) the foot joints among ``joints`` (a part): for each chain end of the part (a joint
+    with no child in it), the lowest at rest of it and its two parents in the part, kept
+    where that is within ``FOOT_BAND`` of the skeleton's height from its lowest joint."""
+    joints = np.asarray(joints, dtype=np.int64)
+    if not len(joints):
+        return joints
+    y = global_transforms(skeleton, *local_poses(skeleton, None, [0.0]))[0, :, 1, 3]
+    lo, height = float(y.min()), float(np.ptp(y))
+    inside = np.zeros(skeleton.n_joints, dtype=bool)
+    inside[joints] = True
+    has_child = np.zeros(skeleton.n_joints, dtype=bool)
+    p = skeleton.parents[joints]
+    has_child[p[(p >= 0) & inside[np.maximum(p, 0)]]] = True
+    out = set()
+    for j in joints[~has_child[joints]]:
+        chain = [int(j)]
+        while len(chain) < 3 and skeleton.parents[chain[-1]] >= 0 and inside[skeleton.parents[chain[-1]]]:
+            chain.append(int(skeleton.parents[chain[-1]]))
+        k = min(chain, key=lambda c: y[c])
+        if y[k] <= lo + FOOT_BAND * height:
+            out.add(k)
+    return np.array(sorted(out), dtype=np.int64)
+
+
+def _foot_motion(skeleton, clip: Clip, times, foot: np.ndarray, diagonal: float) -> tuple[float, float]:
+    """(mean horizontal speed of the feet relative to the root in contact frames, diag / s;
+    the lowest foot height reached) over a clip sampled at ``times``."""
+    if not len(foot) or len(times) < 3:
+        return 0.0, float("inf")
+    G = global_transforms(skeleton, *local_poses(skeleton, clip, times))
+    P = G[:, foot][:, :, :3, 3]
+    root = G[:, int(np.nonzero(skeleton.parents < 0)[0][0]), :3, 3]
+    h = P[..., 1]
+    dt = np.diff(times)[:, None]
+    speed = np.linalg.norm(np.diff(P, axis=0), axis=2) / dt
+    rel = P - root[:, None]
+    slide = np.linalg.norm(np.diff(rel[..., [0, 2]], axis=0), axis=2) / dt
+    contact = (h[1:] <= h.min(axis=0) + CONTACT * diagonal) & (speed <= np.median(speed, axis=0))
+    return (float(slide[contact].mean()) / diagonal if contact.any() else 0.0), float(h.min())
+
+
+def foot_figures(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: float, cache: dict) -> dict:
+    """Contract 3's ``foot_slide`` (the completed feet's slide in contact over the driver's own
+    feet's in its source clip, diag / s; 0 without completed feet) and ``foot_below_ground``
+    (how far, over the diagonal, the lowest completed foot goes below the lowest rest height
+    of the completed feet; 0 when it does not)."""
+    completed = np.nonzero(~driven)[0]
+    mine = feet(model.skeleton, completed)
+    if not len(mine) or not clip.tracks:
+        return {"foot_slide": 0.0, "foot_below_ground": 0.0}
+    times = clip.tracks[0].times
+    slide, low = _foot_motion(model.skeleton, clip, times, mine, diagonal)
+    rest = global_transforms(model.skeleton, *local_poses(model.skeleton, None, [0.0]))[0, mine, 1, 3].min()
+    name, clip_name = clip.name.split(".", 1)
+    key = ("feet", name, clip_name)
+    if key not in cache:
+        src = plan.models[name]
+        c = src.clip(clip_name)
+        own = feet(src.skeleton, np.arange(src.skeleton.n_joints))
+        cache[key] = _foot_motion(src.skeleton, c, frame_times(c), own, diagonal)[0] if len(own) else 0.0
+    return {"foot_slide": slide - cache[key], "foot_below_ground": max(0.0, float(rest - low)) / diagonal}

@@ -5,7 +5,7 @@ import copy
 import numpy as np
 import pytest
 
-from conftest import mixed, mixed_sample
+from conftest import ROOT, mixed, mixed_sample
 from skinmixer.metrics.animation import part_tops
 from skinmixer.model import Track
 from skinmixer.report import animation_section
@@ -162,3 +162,29 @@ def test_part_motion_sees_a_frozen_part_noise_and_not_a_bounce(centaur):
                                  rest + np.outer(np.sin(np.arange(len(times)) * 2.0), [0, 0.05, 0])))
     bounced = _motion_with(centaur, "horse.walk", bounce)
     assert bounced["local_jitter_ratio"] == pytest.approx(base["local_jitter_ratio"], rel=1e-6)
+
+
+def test_feet_and_their_figures():
+    """Contract 3's feet (issue 16): the sample humanoid's feet are its two lowest chain ends;
+    the completed horse legs of the sample centaur slide in contact about as the human's own
+    feet do when it walks, and sinking the body shows as foot_below_ground."""
+    from skinmixer.gltf import read
+    from skinmixer.metrics.animation import feet, foot_figures
+    h = read(ROOT / "sample_assets" / "humanoid.glb")
+    f = feet(h.skeleton, np.arange(h.skeleton.n_joints))
+    names = sorted(h.skeleton.names[j] for j in f)
+    assert len(names) == 2 and names[0].endswith(".l") and names[1].endswith(".r"), names
+    r = mixed_sample("centaur")
+    diag = float(np.linalg.norm(np.ptp(r.model.mesh.positions, axis=0)))
+    base = {a["name"]: a for a in r.report["animations"]}
+    assert base["horse.walk"]["foot_slide"] == 0.0          # the human torso has no feet
+    assert abs(base["human.idle"]["foot_slide"]) < 0.05 and base["human.idle"]["foot_below_ground"] < 0.01
+    # The whole body lowered by 5 % of the diagonal in human.idle: every foot goes as deep.
+    model = copy.deepcopy(r.model)
+    clip = model.clip("human.idle")
+    times = clip.tracks[0].times
+    rest = model.skeleton.translations[0]
+    clip.tracks = [t for t in clip.tracks if not (t.joint == 0 and t.path == "translation")]
+    clip.tracks.append(Track(0, "translation", times.copy(), np.tile(rest - [0, 0.05 * diag, 0], (len(times), 1))))
+    sunk = foot_figures(r.plan, model, clip, _driven(r.plan, "human"), diag, {})
+    assert sunk["foot_below_ground"] == pytest.approx(base["human.idle"]["foot_below_ground"] + 0.05, abs=0.01)
