@@ -82,17 +82,18 @@ def animation_section(plan, surf, model: Model, provenance=None) -> list[dict]:
             if plan.drivers[k] == src_name and mine:
                 source_joint[k] = index[mine[0].joint]
         times = clip.tracks[0].times if clip.tracks else np.array([0.0])
+        driven = source_joint >= 0
+        posed: dict = {}          # this clip's poses, shared by its figures
         out.append({"name": clip.name, "source": src_name, "frames": int(len(times)),
                     "far_field_error": far_field_error(model, clip, src, src.clip(clip_name), source_joint, verts,
                                                        src_verts, diag),
-                    "jitter_ratio": jitter_ratio(plan, model, clip, source_joint >= 0, diag, cache),
-                    **part_motion(plan, model, clip, source_joint >= 0, diag, motion_cache),
-                    **foot_figures(plan, model, clip, source_joint >= 0, diag, motion_cache),
+                    "jitter_ratio": jitter_ratio(plan, model, clip, driven, diag, cache, posed),
+                    **part_motion(plan, model, clip, driven, diag, motion_cache, posed),
+                    **foot_figures(plan, model, clip, driven, diag, motion_cache, posed),
                     "mesh_stretch": mesh_stretch(model, clip, edges=out_edges),
                     "source_mesh_stretch": _source_stretch(plan, names, src_name, clip_name, stretch_cache),
-                    "frozen_fraction": frozen_fraction(model, clip, np.nonzero(source_joint < 0)[0]),
-                    "source_frozen_fraction": source_frozen_fraction(plan, np.nonzero(source_joint < 0)[0],
-                                                                     frozen_cache)})
+                    "frozen_fraction": frozen_fraction(model, clip, np.nonzero(~driven)[0], posed=posed),
+                    "source_frozen_fraction": source_frozen_fraction(plan, np.nonzero(~driven)[0], frozen_cache)})
     return out
 
 

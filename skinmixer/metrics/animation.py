@@ -22,6 +22,20 @@ def part_tops(parents: np.ndarray, driven: np.ndarray) -> np.ndarray:
     return top
 
 
+def _posed(skeleton, clip: Clip | None, times, memo: dict | None = None):
+    """(T, R, S, G) of ``clip`` at ``times``: local poses and world transforms. ``memo``: a
+    dict that holds one output clip's, shared by the report's figures of that clip (each
+    would otherwise pose it again)."""
+    key = (id(skeleton), id(clip), np.asarray(times, dtype=np.float64).tobytes())
+    if memo is not None and key in memo:
+        return memo[key]
+    T, R, S = local_poses(skeleton, clip, times)
+    out = (T, R, S, global_transforms(skeleton, T, R, S))
+    if memo is not None:
+        memo[key] = out
+    return out
+
+
 MAX_VERTICES = 20_000     # far-field check: more vertices than this are sampled, per part
 MAX_EDGES = 65_536        # mesh stretch: more edges than this are sampled
 
@@ -87,7 +101,8 @@ def far_field_error(model: Model, clip: Clip, src: Model, src_clip: Clip, source
     return err / diagonal
 
 
-def jitter_ratio(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: float, cache: dict) -> float:
+def jitter_ratio(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: float, cache: dict,
+                 posed: dict | None = None) -> float:
     """Mean second difference (30 fps, over the diagonal) of the global positions of the
     joints completed from other models (not ``driven`` (K,)), in the output clip, over the
     same for those joints in all frames of their own models' clips (``cache`` keeps those
@@ -96,8 +111,7 @@ def jitter_ratio(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: f
     if not len(others) or not clip.tracks:
         return 1.0
     times = clip.tracks[0].times
-    T, R, S = local_poses(model.skeleton, clip, times)
-    P = global_transforms(model.skeleton, T, R, S)[:, others][:, :, :3, 3]   # (frames, joints, 3)
+    P = _posed(model.skeleton, clip, times, posed)[3][:, others][:, :, :3, 3]   # (frames, joints, 3)
     out = np.linalg.norm(np.diff(P, n=2, axis=0), axis=2).mean() / diagonal if len(times) > 2 else 0.0
     vals = []
     index = {m: {n: j for j, n in enumerate(plan.models[m].skeleton.names)} for m in plan.models}
@@ -150,7 +164,8 @@ def mesh_stretch(model: Model, clip: Clip, samples: int = 8, edges: np.ndarray |
     return float(np.percentile(ratio, 99.5, axis=1).max())
 
 
-def frozen_fraction(model: Model, clip: Clip, joints: np.ndarray, tol_deg: float = 0.05) -> float:
+def frozen_fraction(model: Model, clip: Clip, joints: np.ndarray, tol_deg: float = 0.05,
+                    posed: dict | None = None) -> float:
     """Share of a clip's frames (after the first) in which none of ``joints`` (k,) turns
     by more than ``tol_deg`` degrees or moves by more than 1e-4 of the rest skeleton's size
     from the frame before: a part held still (issue 15's statue rider)."""
@@ -159,7 +174,7 @@ def frozen_fraction(model: Model, clip: Clip, joints: np.ndarray, tol_deg: float
     times = clip.tracks[0].times
     if len(times) < 2:
         return 0.0
-    T, R, _ = local_poses(model.skeleton, clip, times)
+    T, R, _, _ = _posed(model.skeleton, clip, times, posed)
     dot = np.abs(np.sum(R[1:, joints] * R[:-1, joints], axis=-1)).clip(0, 1)
     turn = np.degrees(2 * np.arccos(dot)).max(axis=1)
     size = max(float(np.abs(model.skeleton.translations).max()), 1e-12)
@@ -213,15 +228,15 @@ def _rigid(G: np.ndarray) -> np.ndarray:
     return out
 
 
-def _motion(skeleton, clip: Clip | None, times, joints: np.ndarray, tops: np.ndarray) -> tuple[float, float, float]:
+def _motion(skeleton, clip: Clip | None, times, joints: np.ndarray, tops: np.ndarray,
+            posed: dict | None = None) -> tuple[float, float, float]:
     """(mean second difference of positions in the rigid frame of each joint's top, mean
     angular acceleration in degrees / frame², mean angular speed in degrees / frame) of
     ``joints`` (n,) of a skeleton over a clip sampled at ``times`` (30 fps); NaN where the clip
     is too short. Positions are in the skeleton's units."""
     if len(times) < 3 or not len(joints):
         return float("nan"), float("nan"), float("nan")
-    T, R, S = local_poses(skeleton, clip, times)
-    G = global_transforms(skeleton, T, R, S)
+    _, R, _, G = _posed(skeleton, clip, times, posed)
     # Each part has one top: invert its frames once, not once per joint.
     uniq, which = np.unique(tops, return_inverse=True)
     inv_top = invert_affine(_rigid(G[:, uniq]))                          # (F, u, 4, 4)
@@ -265,7 +280,8 @@ def _source_motion(plan, joints: np.ndarray, tops: np.ndarray, cache: dict) -> t
     return tuple(float(s / w) if w else float("nan") for s, w in zip(sums, weights))
 
 
-def part_motion(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: float, cache: dict) -> dict:
+def part_motion(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: float, cache: dict,
+                posed: dict | None = None) -> dict:
     """Contract 3's part-frame figures of one output clip, for the joints completed from other
     models (not ``driven`` (K,)): ``local_jitter_ratio`` (positions in the rigid frame of the
     part's top joint), ``angular_jitter_ratio`` (angular acceleration of the local rotations),
@@ -279,7 +295,7 @@ def part_motion(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: fl
         return out
     tops = part_tops(model.skeleton.parents, ~driven)[completed]
     times = clip.tracks[0].times
-    o = _motion(model.skeleton, clip, times, completed, tops)
+    o = _motion(model.skeleton, clip, times, completed, tops, posed)
     s = _source_motion(plan, completed, tops, cache)
 
     def ratio(a, b, scale=1.0):
@@ -306,7 +322,7 @@ def part_motion(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: fl
                                                           axis=-1)).mean()) if len(t) >= 3 else float("nan")
                           for c in m.clips for t in [frame_times(c)]]
         speeds = [v for v in cache[key] if not np.isnan(v)]
-        here = float(np.degrees(np.linalg.norm(_rotvecs(local_poses(model.skeleton, clip, times)[1][:, drv]),
+        here = float(np.degrees(np.linalg.norm(_rotvecs(_posed(model.skeleton, clip, times, posed)[1][:, drv]),
                                                axis=-1)).mean())
         out["driver_activity"] = ratio(here, float(np.median(speeds)) if speeds else float("nan"))
     return out
@@ -343,12 +359,13 @@ def feet(skeleton, joints: np.ndarray) -> np.ndarray:
     return np.array(sorted(out), dtype=np.int64)
 
 
-def _foot_motion(skeleton, clip: Clip, times, foot: np.ndarray, diagonal: float) -> tuple[float, float]:
+def _foot_motion(skeleton, clip: Clip, times, foot: np.ndarray, diagonal: float,
+                 posed: dict | None = None) -> tuple[float, float]:
     """(mean horizontal speed of the feet relative to the root in contact frames, diag / s;
     the lowest foot height reached) over a clip sampled at ``times``."""
     if not len(foot) or len(times) < 3:
         return 0.0, float("inf")
-    G = global_transforms(skeleton, *local_poses(skeleton, clip, times))
+    G = _posed(skeleton, clip, times, posed)[3]
     P = G[:, foot][:, :, :3, 3]
     root = G[:, int(np.nonzero(skeleton.parents < 0)[0][0]), :3, 3]
     h = P[..., 1]
@@ -360,7 +377,8 @@ def _foot_motion(skeleton, clip: Clip, times, foot: np.ndarray, diagonal: float)
     return (float(slide[contact].mean()) / diagonal if contact.any() else 0.0), float(h.min())
 
 
-def foot_figures(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: float, cache: dict) -> dict:
+def foot_figures(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: float, cache: dict,
+                 posed: dict | None = None) -> dict:
     """Contract 3's ``foot_slide`` (the completed feet's slide in contact over the driver's own
     feet's in its source clip, diag / s; 0 without completed feet) and ``foot_below_ground``
     (how far, over the diagonal, the lowest completed foot goes below the lowest rest height
@@ -370,7 +388,7 @@ def foot_figures(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: f
     if not len(mine) or not clip.tracks:
         return {"foot_slide": 0.0, "foot_below_ground": 0.0}
     times = clip.tracks[0].times
-    slide, low = _foot_motion(model.skeleton, clip, times, mine, diagonal)
+    slide, low = _foot_motion(model.skeleton, clip, times, mine, diagonal, posed)
     rest = global_transforms(model.skeleton, *local_poses(model.skeleton, None, [0.0]))[0, mine, 1, 3].min()
     name, clip_name = clip.name.split(".", 1)
     key = ("feet", name, clip_name)
