@@ -24,6 +24,7 @@ import numpy as np
 from .model import Clip, Track
 from .plan import Plan
 from .options import Completion
+from .planting import feet, ground_velocity, plant_feet, rest_heights
 from .skinning import global_transforms, local_poses, tree_products
 from .transforms import decompose_matrix, invert_affine, matrix_to_quat, quat_mul, quat_normalize, slerp
 
@@ -34,6 +35,8 @@ CROSSFADE = Completion().crossfade    # frames over which a jump between keyfram
 JUMP_COST = Completion().jump_cost    # Viterbi cost of leaving the candidate clip's frame order
 MOVING, STILL = 0.5, 0.25               # activities (over the model's mean) of a moving driver, a still part
 ACTIVITY_SPAN = 15                    # frames over which a candidate's and the driver's activity are averaged
+GAIT_RATES = (1.0, 1.25)  # speeds at which completed legs may play their clips
+STANDING = 0.2                        # ground speeds under this many heights per second: standing
 
 
 def frame_times(clip: Clip, fps: int = FPS) -> np.ndarray:
@@ -84,25 +87,39 @@ def _index_of(skeleton) -> dict[str, int]:
 class _Candidates:
     """Every frame of every clip of one model, as local rotations and mapped onto S_R."""
 
-    def __init__(self, plan: Plan, name: str, fps: int):
+    def __init__(self, plan: Plan, name: str, fps: int, rates=(1.0,)):
         m = plan.models[name]
         target, conf = plan.bone_maps[name]
-        self.local, self.mapped, self.loop, shifts = [], [], [], []
-        for c in m.clips:
-            times = frame_times(c, fps)
-            loc = _rotations(m, c, times)
-            g, self.weight = _mapped_globals(loc, target, conf, plan.skeleton)
-            self.local.append(loc)
-            self.mapped.append(g)
-            self.loop.append(_loops(loc))
-            shifts.append(_shifts(m, c, times))
+        self.local, self.mapped, self.loop, shifts, ground = [], [], [], [], []
+        self.names = []                               # (clip name, rate) of each candidate clip
+        height = self.height = float(np.ptp(rest_heights(m.skeleton))) or 1.0
+        for rate in rates:
+            for c in m.clips:
+                # A clip played ``rate`` times faster: legs that stride at another speed (issue 16);
+                # a clip standing still is only offered as it is.
+                gv = ground_velocity(m.skeleton, c, frame_times(c, fps))
+                if rate != 1.0 and np.linalg.norm(gv) < STANDING * height:
+                    continue
+                times = frame_times(c, fps / rate)
+                loc = _rotations(m, c, times)
+                g, self.weight = _mapped_globals(loc, target, conf, plan.skeleton)
+                self.names.append((c.name, rate))
+                self.local.append(loc)
+                self.mapped.append(g)
+                self.loop.append(_loops(loc))
+                shifts.append(_shifts(m, c, times))
+                ground.append(np.tile(rate * gv, (len(loc), 1)))
         if not m.clips:     # a model without clips offers its rest pose
             loc = np.tile([0.0, 0, 0, 1], (1, m.skeleton.n_joints, 1))
             g, self.weight = _mapped_globals(loc, target, conf, plan.skeleton)
             self.local, self.mapped, self.loop = [loc], [g], [False]
-            shifts = [np.zeros((1, m.skeleton.n_joints, 3))]
+            shifts, ground = [np.zeros((1, m.skeleton.n_joints, 3))], [np.zeros((1, 3))]
         self.all_local = np.concatenate(self.local)
         self.all_shift = np.concatenate(shifts)      # (N, J, 3) translation keys off the rest, world-aligned
+        # (N, 3) the treadmill each frame's clip strides on: its model's own feet in contact,
+        # relative to the root (planting.ground_velocity), times the rate it plays at.
+        self.ground = np.concatenate(ground)
+        self.speed = np.linalg.norm(self.ground, axis=1)
         self._activity: dict[bytes, np.ndarray] = {}
         # Frame order inside each candidate clip: where a path that follows its clip goes next.
         self.next = np.concatenate([_window_index(len(c), lp)[:, 3] + s for c, lp, s in
@@ -224,13 +241,75 @@ def transfer_clip(plan: Plan, model_name: str, clip: Clip, fps: int = FPS, candi
             tracks.append(Track(k, "translation", times.copy(), t[:, k]))
         if scaled[k]:
             tracks.append(Track(k, "scale", times.copy(), s[:, k]))
-    tracks += _completed_tracks(plan, model_name, clip, times, driver, candidates if candidates is not None else {}, fps)
-    return Clip(f"{model_name}.{clip.name}", tracks)
+    completed, ground = _completed_tracks(plan, model_name, clip, times, driver,
+                                          candidates if candidates is not None else {}, fps)
+    opt = plan.recipe.completion
+    if opt.travel > 0:
+        _carry_travel(sk_r, completed, driven, src.skeleton, G, times, opt.travel)
+    out = Clip(f"{model_name}.{clip.name}", tracks + completed)
+    if ground is not None and opt.plant > 0:
+        # The completed legs' feet held on the treadmill their chosen frames stride on.
+        plant_feet(sk_r, out, completed_feet(plan, np.nonzero(~driven)[0], candidates), ~driven, ground, opt.plant)
+    return out
 
 
-def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps) -> list[Track]:
+def completed_feet(plan: Plan, joints: np.ndarray, cache: dict | None = None) -> np.ndarray:
+    """(f,) the output joints among ``joints`` (completed ones) that are feet in their own
+    models (:func:`~skinmixer.planting.feet` on each model's skeleton and clips: a tail that
+    hangs low on its new body, or a robot's long fingers, are no legs). ``cache`` keeps each
+    model's feet between calls."""
+    cache = {} if cache is None else cache
+    out = []
+    for k in np.asarray(joints, dtype=np.int64):
+        o = next((x for x in plan.origins[k] if x.model == plan.drivers[k]), None)
+        if o is None:
+            continue
+        key = ("feet", o.model)
+        if key not in cache:
+            m = plan.models[o.model]
+            cache[key] = {m.skeleton.names[j] for j in feet(m.skeleton, np.arange(m.skeleton.n_joints), m.clips)}
+        if o.joint in cache[key]:
+            out.append(int(k))
+    return np.array(sorted(out), dtype=np.int64)
+
+
+def _carry_travel(sk_r, tracks: list[Track], driven: np.ndarray, src_skeleton, G: np.ndarray, times: np.ndarray,
+                  weight: float) -> None:
+    """A completed output root travels as the driver's root does over the ground (root
+    motion: horizontal only; the height and the turn stay the completed frames'): a rider's
+    dash carries the body it rides, and its legs can be planted on the world (issue 16).
+
+    ``tracks`` (the completed tracks) get the driver's horizontal displacement added to
+    every completed root's translation; ``G`` (F, J, 4, 4) are the driver's global transforms.
+    """
+    roots = np.nonzero((sk_r.parents < 0) & ~driven)[0]
+    src_roots = np.nonzero(src_skeleton.parents < 0)[0]
+    if not len(roots) or not len(src_roots):
+        return
+    # The driver's main root: the one with the most joints under it.
+    top = np.zeros(src_skeleton.n_joints, dtype=np.int64)
+    for j in range(src_skeleton.n_joints):
+        p = j
+        while src_skeleton.parents[p] >= 0:
+            p = src_skeleton.parents[p]
+        top[j] = p
+    main = int(src_roots[np.argmax([np.sum(top == r) for r in src_roots])])
+    d = G[:, main, :3, 3] - G[0, main, :3, 3]
+    d[:, 1] = 0.0
+    if np.abs(d).max() <= 1e-7 * max(1.0, float(np.abs(sk_r.translations).max())):
+        return
+    moved = {tr.joint: tr for tr in tracks if tr.path == "translation"}
+    for k in roots:
+        if k in moved:
+            moved[k].values = moved[k].values + weight * d
+        else:
+            tracks.append(Track(int(k), "translation", times.copy(), sk_r.translations[k] + weight * d))
+
+
+def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps) -> tuple[list[Track], np.ndarray | None]:
     """Rotation tracks (and translation tracks where the source keys translations) of the
-    joints no input of this clip drives, from chosen keyframes."""
+    joints no input of this clip drives, from chosen keyframes; and (T, 3) the treadmill the
+    completed legs stride on along the chosen frames (None without completed legs)."""
     sk_r = plan.skeleton
     src = plan.models[model_name]
     by_model: dict[str, list[tuple[int, int]]] = {}
@@ -241,7 +320,7 @@ def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps) ->
         o = next(x for x in origins if x.model == plan.drivers[k])
         by_model.setdefault(o.model, []).append((k, index[o.model][o.joint]))
     if not by_model:
-        return []
+        return [], None
     local_i = _rotations(src, clip, times)
     tgt, cf = plan.bone_maps[model_name]
     target_g, w_i = _mapped_globals(local_i, tgt, cf, sk_r)
@@ -262,17 +341,32 @@ def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps) ->
         k = np.ones(ACTIVITY_SPAN) / ACTIVITY_SPAN
         drive = np.convolve(np.pad(drive, ACTIVITY_SPAN // 2, mode="edge"), k, mode="valid")[:len(times)]
         drive = drive / max(usual, 1e-6)
-    out = []
+    out, ground, most = [], None, 0
     scale = max(1.0, float(np.abs(sk_r.translations).max()))
     for m, joints in by_model.items():
-        if m not in candidates:
-            candidates[m] = _Candidates(plan, m, fps)
-        cand = candidates[m]
         ks, jm = (np.array(x, dtype=np.int64) for x in zip(*joints))
+        # Legs are offered their clips at several speeds too, for the gait cost.
+        n_feet = len(completed_feet(plan, ks, candidates))
+        legs = opt.gait > 0 and n_feet > 0
+        key = (m, "legs") if legs else m
+        if key not in candidates:
+            candidates[key] = _Candidates(plan, m, fps, GAIT_RATES if legs else (1.0,))
+        cand = candidates[key]
         act = (drive, cand.activity(jm), opt.activity) if drive is not None else None
+        gait = None
+        if legs:
+            # A candidate striding on the driver's treadmill (issue 16): the same ground
+            # velocity, direction included (a run to the left is no run ahead); speeds under
+            # STANDING heights per second of the legs' model count as standing.
+            v = ground_velocity(src.skeleton, clip, times)
+            off = np.linalg.norm(cand.ground - v, axis=1) / np.maximum(np.maximum(cand.speed, np.linalg.norm(v)),
+                                                                       STANDING * cand.height)
+            gait = opt.gait * np.minimum(off, 1.0)
         path, _ = choose_keyframes(target_g, _loops(local_i), cand.mapped, cand.loop, w_i * cand.weight,
-                                   window=opt.window, jump_cost=opt.jump_cost, activity=act)
+                                   window=opt.window, jump_cost=opt.jump_cost, activity=act, gait=gait)
         follow = cand.follow_path(path, opt.crossfade)
+        if n_feet > most:
+            most, ground = n_feet, _smooth_linear(_crossfade_shift(cand.ground[:, None], path, follow))[:, 0]
         rw = _crossfade(cand.all_local[:, jm], path, follow)
         rk, rp = _bind_rotations(sk_r, ks)
         r = _smooth(quat_normalize(quat_mul(rp * [-1, -1, -1, 1], quat_mul(rw, rk))))
@@ -287,7 +381,7 @@ def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps) ->
             out.append(Track(k, "rotation", times.copy(), r[:, i]))
             if shifted[i]:
                 out.append(Track(k, "translation", times.copy(), sk_r.translations[k] + d[:, i]))
-    return out
+    return out, ground
 
 
 def _parent_axes(skeleton, joints: np.ndarray) -> np.ndarray:
@@ -363,8 +457,18 @@ def _shifts(model, clip, times) -> np.ndarray:
     output joint shares."""
     sk = model.skeleton
     T, _, _ = local_poses(sk, clip, times)
-    d = T - sk.translations[None]
-    return np.einsum("fji,jik->fjk", d, _parent_axes(sk, np.arange(sk.n_joints)))
+    d = np.einsum("fji,jik->fjk", T - sk.translations[None], _parent_axes(sk, np.arange(sk.n_joints)))
+    # A root's travel over the ground (root motion) is no pose: taken frame by frame it
+    # would send the completed body back at every loop of a walk. Its steady drift (the
+    # least-squares line in time) is taken out; the bob and the sway stay.
+    roots = np.nonzero(sk.parents < 0)[0]
+    if len(times) > 2 and len(roots):
+        u = times - times.mean()
+        xz = d[:, roots][..., [0, 2]]
+        slope = np.einsum("f,fri->ri", u, xz - xz.mean(axis=0)) / max(float(u @ u), 1e-300)
+        d[:, roots, 0] -= u[:, None] * slope[:, 0]
+        d[:, roots, 2] -= u[:, None] * slope[:, 1]
+    return d
 
 
 def _smooth_linear(x: np.ndarray, passes: int = 2) -> np.ndarray:
@@ -411,7 +515,7 @@ def _loops(local: np.ndarray) -> bool:
 
 def choose_keyframes(target_g: np.ndarray, target_loop: bool, cand_g: list[np.ndarray], cand_loop: list[bool],
                      weight: np.ndarray, window: tuple[float, float] = WINDOW,
-                     jump_cost: float = JUMP_COST, activity=None) -> tuple[np.ndarray, np.ndarray]:
+                     jump_cost: float = JUMP_COST, activity=None, gait=None) -> tuple[np.ndarray, np.ndarray]:
     """Pick one candidate frame per target frame.
 
     Parameters
@@ -425,6 +529,8 @@ def choose_keyframes(target_g: np.ndarray, target_loop: bool, cand_g: list[np.nd
         part's per candidate frame, weight): both relative to their models' means; a
         still candidate frame (under ``STILL``) costs ``weight`` where the driver moves (over
         ``MOVING``): a moving driver gets a moving part, not a statue (issue 15)
+    gait : optional (C,) cost of each candidate frame, taken from every target frame: legs
+        whose clip strides at another ground speed than the driver's (issue 16)
 
     Returns
     -------
@@ -446,6 +552,8 @@ def choose_keyframes(target_g: np.ndarray, target_loop: bool, cand_g: list[np.nd
         # Only stillness under a moving driver costs: an active part is not pushed to match
         # the driver's every change (short active clips would then be jumped between).
         scores -= lam * ((drive[:, None] >= MOVING) & (part[None, :] < STILL))
+    if gait is not None:
+        scores -= gait[None, :]
     # Viterbi: following the candidate's own next frame is free, any other move costs jump_cost.
     # The last frame of a clip that does not loop has no next frame: holding it is a jump
     # like any other, or a completed part parks there for the rest of the clip (issue 15).

@@ -107,6 +107,14 @@ class Completion:
     activity: float = _opt(0.2, 0.0, 10.0, "cost of a still completed part (angular speed under 1/4 of its "
                                             "model's mean) while the driver moves (over 1/2 of its own): 0 is "
                                             "the paper's score")
+    gait: float = _opt(0.3, 0.0, 10.0, "cost of completed legs whose clip strides at another ground speed than "
+                                      "the driver's feet (relative mismatch, 0-1; issue 16): a standing driver "
+                                      "gets standing legs, a running one a run")
+    travel: float = _opt(0.0, 0.0, 1.0, "how much of the driver's root motion over the ground (horizontal) a "
+                                        "completed output root takes: a rider's dash carries its body (issue 16)")
+    plant: float = _opt(1.0, 0.0, 1.0, "how far the feet of completed legs are held on the ground where they "
+                                       "touch it, and kept above it, by IK (issue 16): 0 leaves them as the "
+                                       "chosen keyframes put them")
 
 
 def _number(x) -> bool:

@@ -148,15 +148,16 @@ def test_zero_jump_cost_is_the_papers_argmax():
 @pytest.mark.slow
 def test_recipe_completion_options_reach_the_clips():
     """The recipe's "completion" object reaches the stage: the paper's argmax (no jump cost, no
-    crossfade) jitters more than the defaults. On humanoid_tail, the quickest sample mix."""
+    crossfade) jitters more than the defaults. On humanoid_tail, the quickest sample mix, with
+    the gait and the planting (issue 16) off in both: under the dog's gallop the gait gives the
+    humanoid its walk at 1.5x, more active, and so jerkier, than its idle-heavy average."""
     import json
-    r = mixed_sample("humanoid_tail")
     recipe = json.loads((SAMPLES / "humanoid_tail.mix.json").read_text())
-    recipe["completion"] = {"jump_cost": 0, "crossfade": 0}
     for spec in recipe["models"].values():
         spec["path"] = str(SAMPLES / spec["path"])
-    argmax = mix(recipe)
-    j_default = np.mean([a["jitter_ratio"] for a in r.report["animations"]])
+    default = mix(dict(recipe, completion={"gait": 0, "plant": 0}))
+    argmax = mix(dict(recipe, completion={"gait": 0, "plant": 0, "jump_cost": 0, "crossfade": 0}))
+    j_default = np.mean([a["jitter_ratio"] for a in default.report["animations"]])
     j_argmax = np.mean([a["jitter_ratio"] for a in argmax.report["animations"]])
     assert j_argmax > j_default
 

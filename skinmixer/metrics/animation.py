@@ -5,8 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..animation import frame_times
+from ..animation import completed_feet, frame_times
 from ..model import Clip, Model
+from ..planting import feet
 from ..skinning import global_transforms, local_poses, poses
 from ..transforms import invert_affine, quat_conj, quat_mul
 
@@ -330,33 +331,7 @@ def part_motion(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: fl
 
 # --- feet (contract 3: foot_slide, foot_below_ground; issue 16) --------------------------------
 
-FOOT_BAND = 0.15          # a foot is a chain end within this share of the skeleton's height from its lowest joint
 CONTACT = 0.01            # in contact: within this share of the diagonal of the foot's lowest height
-
-
-def feet(skeleton, joints: np.ndarray) -> np.ndarray:
-    """(f,) the foot joints among ``joints`` (a part): for each chain end of the part (a joint
-    with no child in it), the lowest at rest of it and its two parents in the part, kept
-    where that is within ``FOOT_BAND`` of the skeleton's height from its lowest joint."""
-    joints = np.asarray(joints, dtype=np.int64)
-    if not len(joints):
-        return joints
-    y = global_transforms(skeleton, *local_poses(skeleton, None, [0.0]))[0, :, 1, 3]
-    lo, height = float(y.min()), float(np.ptp(y))
-    inside = np.zeros(skeleton.n_joints, dtype=bool)
-    inside[joints] = True
-    has_child = np.zeros(skeleton.n_joints, dtype=bool)
-    p = skeleton.parents[joints]
-    has_child[p[(p >= 0) & inside[np.maximum(p, 0)]]] = True
-    out = set()
-    for j in joints[~has_child[joints]]:
-        chain = [int(j)]
-        while len(chain) < 3 and skeleton.parents[chain[-1]] >= 0 and inside[skeleton.parents[chain[-1]]]:
-            chain.append(int(skeleton.parents[chain[-1]]))
-        k = min(chain, key=lambda c: y[c])
-        if y[k] <= lo + FOOT_BAND * height:
-            out.add(k)
-    return np.array(sorted(out), dtype=np.int64)
 
 
 def _foot_motion(skeleton, clip: Clip, times, foot: np.ndarray, diagonal: float,
@@ -384,7 +359,7 @@ def foot_figures(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: f
     (how far, over the diagonal, the lowest completed foot goes below the lowest rest height
     of the completed feet; 0 when it does not)."""
     completed = np.nonzero(~driven)[0]
-    mine = feet(model.skeleton, completed)
+    mine = completed_feet(plan, completed, cache)
     if not len(mine) or not clip.tracks:
         return {"foot_slide": 0.0, "foot_below_ground": 0.0}
     times = clip.tracks[0].times
@@ -395,6 +370,6 @@ def foot_figures(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: f
     if key not in cache:
         src = plan.models[name]
         c = src.clip(clip_name)
-        own = feet(src.skeleton, np.arange(src.skeleton.n_joints))
+        own = feet(src.skeleton, np.arange(src.skeleton.n_joints), src.clips)
         cache[key] = _foot_motion(src.skeleton, c, frame_times(c), own, diagonal)[0] if len(own) else 0.0
     return {"foot_slide": slide - cache[key], "foot_below_ground": max(0.0, float(rest - low)) / diagonal}

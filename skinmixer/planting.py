@@ -1,0 +1,358 @@
+"""Planted feet for completed legs (issue 16; beyond the paper's limits, section 10.1).
+
+Completed legs play keyframes chosen for their pose, not for their contact with the
+ground: across cross-fades and jumps their feet slide, and a lowered candidate body
+pushes them under the floor. After completion each foot of a completed leg is found
+(:func:`feet`), its contact frames detected (low in the clip), and the foot held on the
+ground there by an analytic two-bone IK on its two parents (:func:`two_bone_ik`, the knee
+kept in its hinge plane), blended in and out over ``BLEND`` frames. In an in-place clip
+the ground is a treadmill that moves, relative to the root, as under the clip the legs'
+frames come from (:func:`ground_velocity`: the animation stage also chooses legs whose
+treadmill matches the driver's); in a clip whose root travels, it is the world. No foot
+goes below its rest height, and no plant moves a foot by more than ``REACH`` of its leg.
+
+Everything is vectorized over frames; thresholds are shares of the skeleton's height or
+of the leg's length.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .joint_names import role
+from .model import Clip
+from .skinning import global_transforms, local_poses, tree_products
+from .transforms import matrix_to_quat, quat_conj, quat_mul, quat_normalize, trs_to_matrix
+
+FOOT_BAND = 0.15   # a foot is a chain end within this share of the skeleton's height from its lowest joint, ...
+GROUND = 0.05      # ... that comes within this share of it of the ground (its lowest in a clip) ...
+TOUCHING = 0.25    # ... in at least this share of its model's frames
+LIFT = 0.2         # in contact: within this share of the foot's height range over the clip of its lowest,
+CONTACT = 0.01     # ... plus this share of the skeleton's height
+BLEND = 6          # frames over which a plant is blended in before a contact and out after it
+LEG = 0.15         # a plantable leg: its foot this share of the height under the joint two above it at rest
+REACH = 0.25       # a plant moves a foot at most this share of its leg's length from its frames' pose
+TRAVEL = 0.1       # a root moving faster than this many leg lengths per second travels over the ground
+
+
+def feet(skeleton, joints: np.ndarray, clips=()) -> np.ndarray:
+    """(f,) the foot joints among ``joints`` (a part).
+
+    For each chain end of the part (a joint with no child in it), the lowest at rest of it
+    and its two parents in the part (a root or an IK helper is no foot), kept within ``FOOT_BAND`` of the
+    skeleton's height from its lowest joint; given the model's ``clips``, only those that
+    touch the ground in at least ``TOUCHING`` of the frames: within ``GROUND`` of the
+    height of their own lowest in the clip, that lowest within twice that of the lowest
+    foot's. A long-armed robot's fingers hang low, but seldom reach the floor.
+    """
+    joints = np.asarray(joints, dtype=np.int64)
+    if not len(joints):
+        return joints
+    y = rest_heights(skeleton)
+    lo, height = float(y.min()), float(np.ptp(y)) or 1.0
+    inside = np.zeros(skeleton.n_joints, dtype=bool)
+    inside[joints] = True
+    has_child = np.zeros(skeleton.n_joints, dtype=bool)
+    p = skeleton.parents[joints]
+    has_child[p[(p >= 0) & inside[np.maximum(p, 0)]]] = True
+    cand = set()
+    for j in joints[~has_child[joints]]:
+        chain = [int(j)]
+        while skeleton.parents[chain[-1]] >= 0 and inside[skeleton.parents[chain[-1]]] and len(chain) < 3:
+            chain.append(int(skeleton.parents[chain[-1]]))
+        # A root or an IK helper (a pole target swung below the floor) is no foot.
+        chain = [c for c in chain if skeleton.parents[c] >= 0 and role(skeleton.names[c]) != "helper"]
+        if chain:
+            k = min(chain, key=lambda c: y[c])
+            if y[k] <= lo + FOOT_BAND * height:
+                cand.add(k)
+    cand = np.array(sorted(cand), dtype=np.int64)
+    clips = [c for c in clips if c.tracks]
+    if clips and len(cand):
+        touching = []
+        for c in clips:
+            h = _globals(skeleton, c, _times(c), cand)[:, :, 1, 3]
+            # Down on its own lowest, and that near the lowest foot's (a wrist is no toe).
+            own = h.min(axis=0)
+            touching.append((h <= own + GROUND * height) & (own <= own.min() + 2 * GROUND * height))
+        cand = cand[np.concatenate(touching).mean(axis=0) >= TOUCHING]
+    return cand
+
+
+def _globals(skeleton, clip: Clip | None, times: np.ndarray, joints: np.ndarray) -> np.ndarray:
+    """(T, n, 4, 4) global transforms of ``joints`` (n,) only: forward kinematics over them and
+    their ancestors (a 3,000-joint rig's feet cost their legs, not the whole tree)."""
+    need = np.zeros(skeleton.n_joints, dtype=bool)
+    for j in np.asarray(joints, dtype=np.int64):
+        while j >= 0 and not need[j]:
+            need[j] = True
+            j = skeleton.parents[j]
+    sub = np.nonzero(need)[0]
+    remap = -np.ones(skeleton.n_joints, dtype=np.int64)
+    remap[sub] = np.arange(len(sub))
+    T, R, S = local_poses(skeleton, clip, times)
+    parents = np.where(skeleton.parents[sub] >= 0, remap[np.maximum(skeleton.parents[sub], 0)], -1)
+    G = tree_products(parents, trs_to_matrix(T[:, sub], R[:, sub], S[:, sub]), np.matmul, item_dims=2)
+    return G[:, remap[np.asarray(joints, dtype=np.int64)]]
+
+
+def _times(clip: Clip, fps: int = 30) -> np.ndarray:
+    n = max(2, int(np.ceil(clip.duration * fps)) + 1)
+    return np.linspace(clip.start, clip.end, n)
+
+
+def rest_heights(skeleton) -> np.ndarray:
+    """(J,) world height of every joint in the rest pose."""
+    return global_transforms(skeleton, *local_poses(skeleton, None, [0.0]))[0, :, 1, 3]
+
+
+def root_joint(skeleton) -> int:
+    return int(np.nonzero(skeleton.parents < 0)[0][0])
+
+
+def contact_frames(P: np.ndarray, tol: float) -> np.ndarray:
+    """(T, f) bool: frames where each foot is on the ground, i.e. low: within ``LIFT`` of its
+    height range over the clip, plus ``tol``, of its lowest. Speed is no test: in an
+    in-place clip a foot in stance moves with the treadmill, as fast as in the swing.
+
+    Parameters
+    ----------
+    P : (T, f, 3) world positions of the feet; tol : a height (a small share of the leg)
+    """
+    h = P[..., 1]
+    lo = h.min(axis=0)
+    return h <= lo + LIFT * (h.max(axis=0) - lo) + tol
+
+
+def clean_runs(mask: np.ndarray, gap: int = 2, shortest: int = 3) -> np.ndarray:
+    """(T, f) contact frames with gaps of at most ``gap`` frames filled and runs shorter than
+    ``shortest`` dropped: a foot that flickers on and off the ground would be planted and
+    released every frame."""
+    out = mask.copy()
+    for i in range(mask.shape[1]):
+        for a, b in _segments(~out[:, i]):
+            if 0 < a and b < len(out) - 1 and b - a + 1 <= gap:
+                out[a:b + 1, i] = True
+        for a, b in _segments(out[:, i]):
+            if b - a + 1 < shortest:
+                out[a:b + 1, i] = False
+    return out
+
+
+def _horizontal_velocity(x: np.ndarray, times: np.ndarray) -> np.ndarray:
+    v = np.gradient(x, times, axis=0)
+    v[..., 1] = 0.0
+    return v
+
+
+def ground_velocity(skeleton, clip: Clip | None, times: np.ndarray) -> np.ndarray:
+    """(3,) horizontal velocity, relative to the root, of a model's own feet in contact over
+    one of its clips (the median): the treadmill an in-place clip walks on, minus the root's
+    motion in one that moves (0 for a model without feet or a clip where they stand)."""
+    if clip is None or len(times) < 3:
+        return np.zeros(3)
+    foot = feet(skeleton, np.arange(skeleton.n_joints), [clip])
+    if not len(foot):
+        return np.zeros(3)
+    G = _globals(skeleton, clip, times, np.append(foot, root_joint(skeleton)))
+    P = G[:, :-1, :3, 3]
+    rel = _horizontal_velocity(P, times) - _horizontal_velocity(G[:, -1, :3, 3], times)[:, None]
+    contact = contact_frames(P, CONTACT * (float(np.ptp(rest_heights(skeleton))) or 1.0))
+    return np.median(rel[contact], axis=0) if contact.any() else np.zeros(3)
+
+
+def _between(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """(..., 4) the smallest rotations taking directions u to v (..., 3), xyzw."""
+    u = u / np.maximum(np.linalg.norm(u, axis=-1, keepdims=True), 1e-300)
+    v = v / np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), 1e-300)
+    q = np.concatenate([np.cross(u, v), 1.0 + np.sum(u * v, axis=-1, keepdims=True)], axis=-1)
+    # Opposite directions: a half turn about any axis across u.
+    flat = q[..., 3] < 1e-9
+    if flat.any():
+        a = np.cross(u[flat], [1.0, 0, 0])
+        bad = np.linalg.norm(a, axis=-1) < 1e-6
+        a[bad] = np.cross(u[flat][bad], [0, 1.0, 0])
+        q[flat] = np.concatenate([a, np.zeros((len(a), 1))], axis=-1)
+    return quat_normalize(q)
+
+
+def _rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """(..., 3) v rotated by unit quaternions q (..., 4)."""
+    w, r = q[..., 3:], q[..., :3]
+    t = 2.0 * np.cross(r, v)
+    return v + w * t + np.cross(r, t)
+
+
+def two_bone_ik(A: np.ndarray, B: np.ndarray, C: np.ndarray, P: np.ndarray,
+                normal: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Analytic two-bone IK, vectorized: the global rotations that bring the end C of the
+    chain A (hip) - B (knee) - C (foot) to P, keeping the bone lengths and the plane the
+    knee bends in; out of reach, the leg points at P as far as it goes.
+
+    Parameters
+    ----------
+    A, B, C, P : (T, 3)
+    normal : (T, 3) the normal of the bend plane, ``(C - A) x (B - A)`` of a bent knee (by
+        default the chain's own; a nearly straight leg has none to trust)
+
+    Returns
+    -------
+    R1 : (T, 4) rotation of the upper bone about A; R2 : (T, 4) rotation of the lower bone
+    about its new knee, applied after R1 (global, xyzw)
+    """
+    l1 = np.linalg.norm(B - A, axis=1)
+    l2 = np.linalg.norm(C - B, axis=1)
+    AP = P - A
+    d = np.clip(np.linalg.norm(AP, axis=1), np.abs(l1 - l2) * 1.001 + 1e-12, (l1 + l2) * 0.9999)
+    u = AP / np.maximum(np.linalg.norm(AP, axis=1, keepdims=True), 1e-300)
+    n = np.cross(C - A, B - A) if normal is None else normal
+    v = np.cross(n, u)
+    v /= np.maximum(np.linalg.norm(v, axis=1, keepdims=True), 1e-300)
+    cos_a = np.clip((l1 ** 2 + d ** 2 - l2 ** 2) / np.maximum(2 * l1 * d, 1e-300), -1.0, 1.0)
+    knee = A + l1[:, None] * (cos_a[:, None] * u + np.sqrt(1 - cos_a ** 2)[:, None] * v)
+    R1 = _between(B - A, knee - A)
+    foot = A + _rotate(R1, C - A)
+    R2 = _between(foot - knee, A + d[:, None] * u - knee)
+    return R1, R2
+
+
+def bend_normals(A: np.ndarray, B: np.ndarray, C: np.ndarray, hip: np.ndarray) -> np.ndarray:
+    """(T, 3) the bend plane's normal of a chain A - B - C (T, 3) in every frame, from the
+    frame where the knee bends most, carried by the hip's global rotation ``hip`` (T, 4): a
+    knee is a hinge in its hip's frame, so its plane does not flip where the leg is straight."""
+    n = np.cross(C - A, B - A)
+    k = int(np.argmax(np.linalg.norm(n, axis=1)))
+    local = _rotate(quat_conj(hip[k]), n[k])
+    return _rotate(hip, np.broadcast_to(local, n.shape))
+
+
+def _segments(mask: np.ndarray) -> list[tuple[int, int]]:
+    """[(a, b)] inclusive runs of True in a (T,) bool."""
+    d = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
+    return list(zip(np.nonzero(d == 1)[0], np.nonzero(d == -1)[0] - 1))
+
+
+def plant_targets(P: np.ndarray, root: np.ndarray, times: np.ndarray, contact: np.ndarray,
+                  velocity: np.ndarray, floor: np.ndarray, reach: np.ndarray, blend: int = BLEND) -> np.ndarray:
+    """(T, f, 3) where each foot should be, in world coordinates.
+
+    Each contact run starts where the foot lands and from there moves with the ground (the
+    root's horizontal motion plus ``velocity``, the treadmill relative to the root) at the
+    height it landed at; around it the plant is blended in and out over ``blend`` frames;
+    everywhere a foot is kept at least at its ``floor`` height (f,). A plant that would move
+    a foot farther than ``reach`` (f,) from where its frames put it is scaled down to that:
+    legs chosen for another stride are helped, not torn.
+
+    Parameters
+    ----------
+    P : (T, f, 3) world positions of the feet; root : (T, 3) of the root; times : (T,)
+    contact : (T, f) bool (:func:`contact_frames`); velocity : (3,) or (T, 3)
+    """
+    T, f = P.shape[:2]
+    out = P.copy()
+    out[..., 1] = np.maximum(out[..., 1], floor)
+    v = np.broadcast_to(velocity, (T, 3))
+    moved = np.concatenate([np.zeros((1, 3)), np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(times)[:, None], axis=0)])
+    drift = root * [1.0, 0.0, 1.0] + moved                              # where the ground has moved to
+    for i in range(f):
+        for a, b in _segments(contact[:, i]):
+            t = np.arange(max(0, a - blend), min(T - 1, b + blend) + 1)
+            planted = out[a, i] + drift[t] - drift[a]
+            far = float(np.linalg.norm(planted - out[t, i], axis=1).max())
+            w = np.full(len(t), min(1.0, reach[i] / far) if far > 0 else 1.0)
+            before, after = t < a, t > b
+            w[before] *= 1 - (a - t[before]) / (blend + 1)
+            w[after] *= 1 - (t[after] - b) / (blend + 1)
+            out[t, i] = (1 - w[:, None]) * out[t, i] + w[:, None] * planted
+    return out
+
+
+def plant_feet(skeleton, clip: Clip, foot: np.ndarray, completed: np.ndarray, velocity: np.ndarray,
+               weight: float = 1.0) -> int:
+    """Plant the feet of the completed legs of one output clip, in place: the rotation
+    tracks of each foot, its knee and its hip change (see the module docstring).
+
+    Parameters
+    ----------
+    skeleton : the output skeleton; clip : one of its clips, every track on the same times
+    foot : (f,) the feet to plant (feet of their own models: :func:`feet`)
+    completed : (J,) bool joints the clip completes (only chains of three such joints move)
+    velocity : (3,) or (T, 3) the ground's velocity relative to the root (a treadmill:
+        :func:`ground_velocity` of the clip the legs' frames come from)
+    weight : 0 leaves the clip as it is, 1 plants fully
+
+    Returns
+    -------
+    The number of feet planted.
+    """
+    rot = {tr.joint: tr for tr in clip.tracks if tr.path == "rotation"}
+    if weight <= 0 or not rot:
+        return 0
+    times = next(iter(rot.values())).times
+    if len(times) < 3 or any(len(tr.times) != len(times) or tr.interpolation == "CUBICSPLINE"
+                             for tr in clip.tracks):
+        return 0
+    chains, used = [], set()
+    par = skeleton.parents
+    y = rest_heights(skeleton)
+    for f in foot:
+        k = int(par[f])
+        hp = int(par[k]) if k >= 0 else -1
+        chain = (hp, k, int(f))
+        if hp < 0 or not completed[[hp, k]].all() or used & set(chain) or not all(j in rot for j in chain):
+            continue
+        if y[hp] - y[f] < LEG * np.ptp(y):
+            continue            # no leg (fingers, a paw on a short chain): nothing for a two-bone IK
+        used |= set(chain)
+        chains.append(chain)
+    if not chains:
+        return 0
+    idx = np.array(chains)
+    # Forward kinematics of the legs, their hips' parents and the root only.
+    need = np.unique(np.concatenate([idx.ravel(), par[idx[:, 0]][par[idx[:, 0]] >= 0], [root_joint(skeleton)]]))
+    at = {int(j): i for i, j in enumerate(need)}
+    G = _globals(skeleton, clip, times, need)
+    Q = matrix_to_quat(G[..., :3, :3] / np.linalg.norm(G[..., :3, :3], axis=-2, keepdims=True))
+    pos = G[:, np.vectorize(at.get)(idx)][..., :3, 3]             # (T, c, 3, 3): hip, knee, foot
+    root = G[:, at[root_joint(skeleton)], :3, 3]
+    P = pos[:, :, 2]
+    contact = clean_runs(contact_frames(P, CONTACT * float(np.ptp(rest_heights(skeleton)))))
+    travel = _horizontal_velocity(root, times)
+    leg = np.linalg.norm(pos[0, :, 1] - pos[0, :, 0], axis=1) + np.linalg.norm(pos[0, :, 2] - pos[0, :, 1], axis=1)
+    if np.linalg.norm(travel, axis=1).mean() > TRAVEL * float(leg.max()):
+        # The clip moves its root (root motion): the ground is the world, not a treadmill.
+        velocity = -travel
+    floor = rest_heights(skeleton)[idx[:, 2]]
+    target = plant_targets(P, root, times, contact, velocity, floor, REACH * leg)
+    goal = P + weight * _smoothed(target - P)
+    # The smoothing must not pull a foot back under the floor.
+    goal[..., 1] = np.maximum(goal[..., 1], P[..., 1] + weight * np.maximum(floor - P[..., 1], 0.0))
+    for c, (hp, k, f) in enumerate(chains):
+        A, B, C = pos[:, c, 0], pos[:, c, 1], pos[:, c, 2]
+        R1, R2 = two_bone_ik(A, B, C, goal[:, c], bend_normals(A, B, C, Q[:, at[hp]]))
+        qp = Q[:, at[int(par[hp])]] if par[hp] >= 0 else np.tile([0.0, 0, 0, 1], (len(times), 1))
+        qh, qk, qf = Q[:, at[hp]], Q[:, at[k]], Q[:, at[f]]
+        qh2 = quat_mul(R1, qh)
+        qk2 = quat_mul(R2, quat_mul(R1, qk))
+        # Local rotations under the new parents; the foot keeps its world orientation.
+        new = {hp: quat_mul(quat_conj(qp), qh2), k: quat_mul(quat_conj(qh2), qk2), f: quat_mul(quat_conj(qk2), qf)}
+        for j, q in new.items():
+            rot[j].values = _signs(quat_normalize(q))
+    return len(chains)
+
+
+def _smoothed(x: np.ndarray, passes: int = 2) -> np.ndarray:
+    """(T, ...) with [1/4, 1/2, 1/4] passes over time, ends kept: the correction the IK
+    makes changes smoothly from frame to frame."""
+    x = x.copy()
+    for _ in range(passes):
+        if len(x) >= 3:
+            x[1:-1] = 0.25 * x[:-2] + 0.5 * x[1:-1] + 0.25 * x[2:]
+    return x
+
+
+def _signs(q: np.ndarray) -> np.ndarray:
+    """(T, 4) with consecutive frames' dot products non-negative."""
+    d = np.sum(q[1:] * q[:-1], axis=-1)
+    flip = np.cumprod(np.where(d < 0, -1.0, 1.0))
+    return np.concatenate([q[:1], q[1:] * flip[:, None]])

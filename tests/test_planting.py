@@ -1,0 +1,166 @@
+"""Planted feet, gait and travel of completed legs (issue 16; skinmixer/planting.py)."""
+
+import numpy as np
+import pytest
+
+from conftest import mixed, mixed_sample, real_mix
+from skinmixer.model import Clip, Skeleton, Track
+from skinmixer.planting import (clean_runs, contact_frames, feet, ground_velocity, plant_feet, plant_targets,
+                                rest_heights, two_bone_ik)
+from skinmixer.skinning import global_transforms, local_poses
+from skinmixer.transforms import quat_normalize, trs_to_matrix
+
+
+def _rotate(q, v):
+    w, r = q[..., 3:], q[..., :3]
+    t = 2.0 * np.cross(r, v)
+    return v + w * t + np.cross(r, t)
+
+
+def test_two_bone_ik_reaches_keeps_lengths_and_plane():
+    rng = np.random.default_rng(3)
+    T = 200
+    A = rng.normal(size=(T, 3))
+    B = A + rng.normal(size=(T, 3))
+    C = B + rng.normal(size=(T, 3))
+    l1, l2 = np.linalg.norm(B - A, axis=1), np.linalg.norm(C - B, axis=1)
+    # Reachable targets: at a distance strictly between |l1 - l2| and l1 + l2 from the hip.
+    d = np.abs(l1 - l2) + (0.1 + 0.8 * rng.random(T)) * (l1 + l2 - np.abs(l1 - l2))
+    u = rng.normal(size=(T, 3))
+    P = A + d[:, None] * u / np.linalg.norm(u, axis=1, keepdims=True)
+    R1, R2 = two_bone_ik(A, B, C, P)
+    knee = A + _rotate(R1, B - A)
+    foot = knee + _rotate(R2, _rotate(R1, C - B))
+    assert np.abs(foot - P).max() < 1e-9
+    assert np.allclose(np.linalg.norm(knee - A, axis=1), l1) and np.allclose(np.linalg.norm(foot - knee, axis=1), l2)
+    # The knee bends to the side it bent to: the new chain's normal points like the old one's.
+    n0, n1 = np.cross(C - A, B - A), np.cross(foot - A, knee - A)
+    assert (np.sum(n0 * n1, axis=1) > 0).mean() > 0.95
+    # Out of reach: the leg stretches towards the target as far as it goes.
+    far = A + 3 * (l1 + l2)[:, None] * (P - A) / d[:, None]
+    R1, R2 = two_bone_ik(A, B, C, far)
+    foot = A + _rotate(R1, B - A) + _rotate(R2, _rotate(R1, C - B))
+    to_far = (far - A) / np.linalg.norm(far - A, axis=1, keepdims=True)
+    assert np.allclose(np.sum((foot - A) * to_far, axis=1), 0.9999 * (l1 + l2), rtol=1e-6)
+
+
+def test_contact_runs_and_targets():
+    h = np.array([0, 0, 0, 1, 1, 0, 1, 0, 0, 0, 0, 1, 1, 1, 1.0])
+    P = np.zeros((len(h), 1, 3))
+    P[:, 0, 1] = h
+    c = contact_frames(P, 0.01)
+    assert c[:, 0].tolist() == (h == 0).tolist()
+    # A one-frame lift is filled, a one-frame touch-down dropped.
+    c2 = clean_runs(np.array([[1, 1, 1, 0, 1, 1, 1, 0, 0, 0, 1, 0, 0, 0, 0]], dtype=bool).T)
+    assert c2[:, 0].astype(int).tolist() == [1, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0]
+    # A foot sliding at 1 unit/s on a still floor is held where it landed; its floor holds it up.
+    times = np.arange(10) / 10.0
+    P = np.zeros((10, 1, 3))
+    P[:, 0, 0] = times
+    P[:, 0, 1] = -0.5
+    contact = np.zeros((10, 1), dtype=bool)
+    contact[2:8] = True
+    out = plant_targets(P, np.zeros((10, 3)), times, contact, np.zeros(3), np.array([0.0]), np.array([10.0]), blend=1)
+    assert np.allclose(out[2:8, 0, 0], 0.2) and (out[:, 0, 1] == 0.0).all()
+    # Blended in and out over one frame each side, untouched beyond.
+    assert out[1, 0, 0] == pytest.approx(0.15) and out[8, 0, 0] == pytest.approx(0.5)
+    assert out[0, 0, 0] == 0.0 and out[9, 0, 0] == pytest.approx(0.9)
+    # On a treadmill (velocity relative to the root) the planted foot moves with it.
+    out = plant_targets(P, np.zeros((10, 3)), times, contact, np.array([-1.0, 0, 0]), np.array([0.0]),
+                        np.array([10.0]), blend=1)
+    assert np.allclose(out[2:8, 0, 0], 0.2 - (times[2:8] - 0.2))
+    # A plant farther than the reach is scaled down to it.
+    out = plant_targets(P, np.zeros((10, 3)), times, contact, np.zeros(3), np.array([-1.0]), np.array([0.1]), blend=1)
+    moved = np.abs(out[:, 0, 0] - P[:, 0, 0])
+    assert 0 < moved.max() <= 0.1 + 1e-12
+
+
+def _leg() -> Skeleton:
+    """root - hip (1 up) - knee - foot, each bone 0.6, the knee bent forward at rest."""
+    t = np.array([[0, 0, 0], [0, 1.0, 0], [0, -0.6, 0], [0, -0.6, 0.0]])
+    ang = np.radians([0, 30, -60, 30])
+    r = np.stack([np.sin(ang / 2), 0 * ang, 0 * ang, np.cos(ang / 2)], axis=1)
+    parents = np.array([-1, 0, 1, 2])
+    sk = Skeleton(["root", "hip", "knee", "foot"], parents, t, r, np.ones((4, 3)), np.zeros((4, 4, 4)))
+    G = global_transforms(sk, t[None], r[None], np.ones((1, 4, 3)))[0]
+    sk.bind_matrices = G
+    return sk
+
+
+def _swing(sk: Skeleton, T: int = 61):
+    """A clip swinging the hip by +-20 degrees about x, the knee held: the foot sweeps an arc."""
+    times = np.arange(T) / 30.0
+    a = np.radians(30 + 20 * np.sin(2 * np.pi * times))
+    hip = quat_normalize(np.stack([np.sin(a / 2), 0 * a, 0 * a, np.cos(a / 2)], axis=1))
+    tracks = [Track(1, "rotation", times, hip), Track(2, "rotation", times, np.tile(sk.rotations[2], (T, 1))),
+              Track(3, "rotation", times, np.tile(sk.rotations[3], (T, 1)))]
+    return Clip("swing", tracks), times
+
+
+def test_plant_feet_holds_the_foot_and_keeps_the_bones():
+    sk = _leg()
+    clip, times = _swing(sk)
+    assert feet(sk, np.arange(4)).tolist() == [3]
+    before = global_transforms(sk, *local_poses(sk, clip, times))
+    completed = np.array([False, True, True, True])
+    assert plant_feet(sk, clip, np.array([3]), completed, np.zeros(3)) == 1
+    after = global_transforms(sk, *local_poses(sk, clip, times))
+    p0, p1 = before[:, 3, :3, 3], after[:, 3, :3, 3]
+    # Bones keep their lengths, the hip stays where it was, the foot never goes below its rest height.
+    for a, b in ((1, 2), (2, 3)):
+        assert np.allclose(np.linalg.norm(after[:, a, :3, 3] - after[:, b, :3, 3], axis=1), 0.6)
+    assert np.allclose(after[:, 1, :3, 3], before[:, 1, :3, 3])
+    assert p1[:, 1].min() >= rest_heights(sk)[3] - 1e-6
+    # In contact (low in the clip) the foot slides much less than it did.
+    c = clean_runs(contact_frames(p0[:, None], 0.01 * np.ptp(rest_heights(sk))))[:, 0]
+    inner = c & np.roll(c, 1) & np.roll(c, -1)
+    speed = lambda p: np.linalg.norm(np.gradient(p[:, [0, 2]], times, axis=0), axis=1)   # noqa: E731
+    assert speed(p1)[inner].mean() < 0.5 * speed(p0)[inner].mean(), (speed(p1)[inner].mean(), speed(p0)[inner].mean())
+    # Nothing changes where the feet are not completed, or with the weight 0.
+    clip2, _ = _swing(sk)
+    assert plant_feet(sk, clip2, np.array([3]), np.array([False, False, True, True]), np.zeros(3)) == 0
+    assert plant_feet(sk, clip2, np.array([3]), completed, np.zeros(3), weight=0.0) == 0
+
+
+def test_ground_velocity_is_the_treadmill_of_a_walk():
+    """A foot moved back at 0.5 units/s while low and forward while high: the treadmill is -0.5."""
+    sk = _leg()
+    T = 61
+    times = np.arange(T) / 30.0
+    phase = (times % 1.0)
+    z = np.where(phase < 0.5, 0.125 - 0.5 * phase, -0.125 + 0.5 * (phase - 0.5))
+    y = np.where(phase < 0.5, 0.0, 0.2 * np.sin(2 * np.pi * (phase - 0.5)))
+    # The foot joint made a child of the root, moved by translation keys (an IK target).
+    sk.parents = np.array([-1, 0, 1, 0])
+    sk.translations = sk.translations.copy()
+    sk.translations[3] = [0, 0, 0]
+    sk.rotations = np.tile([0, 0, 0, 1.0], (4, 1))
+    sk.bind_matrices = trs_to_matrix(np.zeros((4, 3)), sk.rotations, np.ones((4, 3)))
+    clip = Clip("walk", [Track(3, "translation", times, np.stack([0 * z, y, z], axis=1))])
+    v = ground_velocity(sk, clip, times)
+    assert v[2] == pytest.approx(-0.5, abs=0.02) and abs(v[0]) < 1e-9 and v[1] == 0.0
+
+
+def test_sample_centaur_legs_stay_above_ground():
+    """The sample horse's legs under the human's clips: no foot below its rest height."""
+    r = mixed_sample("centaur")
+    for a in r.report["animations"]:
+        assert a["foot_below_ground"] <= 0.005, a
+
+
+@pytest.mark.slow
+def test_real_centaur_gait_and_ground():
+    """Issue 16 on the real centaur: a standing rider gets standing fox legs (the foot slide of
+    fight_idle was +0.24 diag/s with the fox's Walk under it), no fox foot goes below 0.5 % of
+    the diagonal under its rest height, and the run's legs stride closer to the rider's speed."""
+    r = mixed("centaur")
+    a = {x["name"]: x for x in r.report["animations"]}
+    for name, x in a.items():
+        assert x["foot_below_ground"] <= 0.005, x
+    for still in ("human.idle_root.001", "human.fight_idle_root.001", "human.air_land_root.001"):
+        assert abs(a[still]["foot_slide"]) <= 0.1, a[still]
+    from skinmixer.pipeline import mix
+    old = mix(dict(real_mix("centaur"), completion={"gait": 0.0, "plant": 0.0, "travel": 0.0}))
+    b = {x["name"]: x for x in old.report["animations"]}
+    assert abs(a["human.run_root.001"]["foot_slide"]) < abs(b["human.run_root.001"]["foot_slide"])
+    assert b["human.fight_idle_root.001"]["foot_slide"] > 0.15       # the trot under a standing fighter
