@@ -12,6 +12,7 @@ from . import __version__
 from .metrics import far_field_error, jitter_ratio, junction_faces, model_mesh_metrics, seam_band, weight_metrics
 from .metrics.animation import (foot_figures, frozen_fraction, mesh_stretch, part_motion, source_frozen_fraction,
                                 stretch_edges)
+from .metrics.intersection import intersection_parts, self_intersection
 from .metrics.guards import animation_warnings, contact_warnings, mesh_warnings, scale_warnings
 from .metrics.mesh import face_provenance
 from .model import Model
@@ -62,6 +63,7 @@ def animation_section(plan, surf, model: Model, provenance=None) -> list[dict]:
     frozen_cache: dict = {}
     motion_cache: dict = {}
     out_edges = stretch_edges(model)
+    parts = intersection_parts(model, fm) if model.clips else None
     for clip in model.clips:
         src_name, clip_name = clip.name.split(".", 1)
         src = plan.models[src_name]
@@ -90,6 +92,7 @@ def animation_section(plan, surf, model: Model, provenance=None) -> list[dict]:
                     "jitter_ratio": jitter_ratio(plan, model, clip, driven, diag, cache, posed),
                     **part_motion(plan, model, clip, driven, diag, motion_cache, posed),
                     **foot_figures(plan, model, clip, driven, diag, motion_cache, posed),
+                    "self_intersection": self_intersection(model, clip, parts),
                     "mesh_stretch": mesh_stretch(model, clip, edges=out_edges),
                     "source_mesh_stretch": _source_stretch(plan, names, src_name, clip_name, stretch_cache),
                     "frozen_fraction": frozen_fraction(model, clip, np.nonzero(~driven)[0], posed=posed),
