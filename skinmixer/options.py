@@ -112,6 +112,12 @@ class Completion:
                                       "gets standing legs, a running one a run")
     travel: float = _opt(0.0, 0.0, 1.0, "how much of the driver's root motion over the ground (horizontal) a "
                                         "completed output root takes: a rider's dash carries its body (issue 16)")
+    clearance: float = _opt(0.0, 0.0, 45.0, "largest turn, in degrees, at a fused joint that lifts one part "
+                                             "out of another where a clip makes them intersect (issue 16); 0: "
+                                             "no correction", unit="degrees")
+    secondary: float = _opt(0.0, 0.0, 10.0, "gain of the secondary motion of completed parts: each of their "
+                                            "joints swings like a damped spring (2 Hz) driven by its pivot's "
+                                            "acceleration (issue 15); 0: none")
     plant: float = _opt(1.0, 0.0, 1.0, "how far the feet of completed legs are held on the ground where they "
                                        "touch it, and kept above it, by IK (issue 16): 0 leaves them as the "
                                        "chosen keyframes put them")

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from .animation import carry_morph_tracks, check_budget, complete_animations
+from .clearance import clear_intersections
 from .errors import GltfError
 from .fusion import Surface, fuse
 from .fusion import preview as surface_preview
@@ -88,6 +89,18 @@ def _join_apart_grafts(rec: Recipe, raw: dict, plan, surf, progress):
     return plan, fuse(plan, progress)
 
 
+def _parts_below(plan) -> dict[int, str]:
+    """{fused joint: the model whose part hangs below it (its children's)} (clearance)."""
+    out = {}
+    for k, origins in enumerate(plan.origins):
+        if len(origins) > 1:
+            kids = [plan.origins[c][0].model for c in np.nonzero(plan.skeleton.parents == k)[0]
+                    if len(plan.origins[c]) == 1]
+            if kids:
+                out[k] = max(set(kids), key=kids.count)
+    return out
+
+
 def mix(recipe, stage=None, preview: bool = False, progress=None) -> Result:
     """Mix the models of a recipe into one rigged, skinned, animated character.
 
@@ -131,11 +144,14 @@ def mix(recipe, stage=None, preview: bool = False, progress=None) -> Result:
     t = time.perf_counter()
     clips = complete_animations(plan)
     carry_morph_tracks(clips, plan, tr.morph_index)
-    done("animations", t)
     mesh = Mesh(surf.positions, surf.triangles, tr.face_material, tr.normals, tr.uvs, tr.colors, tr.morph_targets)
     model = Model(rec.name, mesh, plan.skeleton, tr.skin, clips, tr.materials)
+    cleared = {}
+    if clips and not preview:
+        cleared = clear_intersections(model, surf.face_model, _parts_below(plan), rec.completion.clearance)
+    done("animations", t)
     t = time.perf_counter()
-    report = build_report(plan, surf, tr, model, timings)
+    report = build_report(plan, surf, tr, model, timings, cleared)
     for w in report["warnings"]:
         log.warning("%s: %s", w["code"], w["message"])
     done("report", t)

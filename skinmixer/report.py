@@ -52,7 +52,7 @@ def mesh_section(plan, surf, model: Model, provenance=None) -> dict:
             **seam_band(plan, model, junction_faces(model), provenance, list(surf.models))}
 
 
-def animation_section(plan, surf, model: Model, provenance=None) -> list[dict]:
+def animation_section(plan, surf, model: Model, provenance=None, cleared: dict | None = None) -> list[dict]:
     """Frames, far-field error and jitter ratio of every output clip (contract 3)."""
     out = []
     diag = float(np.linalg.norm(np.ptp(model.mesh.positions, axis=0))) or 1.0
@@ -93,6 +93,7 @@ def animation_section(plan, surf, model: Model, provenance=None) -> list[dict]:
                     **part_motion(plan, model, clip, driven, diag, motion_cache, posed),
                     **foot_figures(plan, model, clip, driven, diag, motion_cache, posed),
                     "self_intersection": self_intersection(model, clip, parts),
+                    "clearance_deg": (cleared or {}).get(clip.name, 0.0),
                     "mesh_stretch": mesh_stretch(model, clip, edges=out_edges),
                     "source_mesh_stretch": _source_stretch(plan, names, src_name, clip_name, stretch_cache),
                     "frozen_fraction": frozen_fraction(model, clip, np.nonzero(~driven)[0], posed=posed),
@@ -121,15 +122,16 @@ def _provenance(plan, surf, model: Model):
     return face_provenance(model.mesh.positions, model.mesh.triangles, [plan.models[n].mesh for n in surf.models])
 
 
-def build_report(plan, surf, transferred, model: Model, timings: dict) -> dict:
-    """The whole report of a mix; ``timings`` are the pipeline's per-stage seconds."""
+def build_report(plan, surf, transferred, model: Model, timings: dict, cleared: dict | None = None) -> dict:
+    """The whole report of a mix; ``timings`` are the pipeline's per-stage seconds, ``cleared``
+    the clearance stage's {clip: degrees} (:mod:`skinmixer.clearance`)."""
     rec = plan.recipe
     preview = bool(surf.facts.get("preview"))
     inputs = {n: plan.models[n] for n in surf.models}
     maps = {n: plan.bone_maps[n][0] for n in surf.models}
     prov = _provenance(plan, surf, model)
     mesh = mesh_section(plan, surf, model, prov)
-    animations = [] if preview else animation_section(plan, surf, model, prov)
+    animations = [] if preview else animation_section(plan, surf, model, prov, cleared or {})
     warnings = scale_warnings(plan) + contact_warnings(plan)
     if not preview:
         warnings += mesh_warnings(plan, surf, model, mesh, prov) + animation_warnings(animations)

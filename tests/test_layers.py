@@ -14,12 +14,12 @@ LAYERS = [
     {"gltf", "geometry"},                                                  # file format, pure geometry
     {"skinning", "textures"},                                              # evaluation of a model
     {"normalize", "recipe"},
-    {"posing", "contact", "planting"},
+    {"posing", "contact", "planting", "secondary"},
     {"plan"},                                                              # the stages
     {"fusion", "animation"},
     {"transfer", "placement"},
     {"metrics"},
-    {"report", "samples", "info"},
+    {"report", "samples", "info", "clearance"},
     {"pipeline"},                                                          # the API
     {"executors"},                                                         # where build mixes
     {"build"},

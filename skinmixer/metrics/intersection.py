@@ -104,16 +104,11 @@ def _inside(P: np.ndarray, corners: np.ndarray, proxy: np.ndarray) -> np.ndarray
     return native.fast_winding_number(P, proxy, P[corners].mean(axis=1)) > 0.5
 
 
-def self_intersection(model: Model, clip: Clip, parts: Parts | None) -> float:
-    """The largest share, over sampled frames and ordered pairs of parts, of one part's tested
-    area newly inside the other (0 with fewer than two parts or no tracks)."""
-    if parts is None or not clip.tracks:
-        return 0.0
-    times = clip.tracks[0].times
-    if len(times) > FRAMES:
-        times = times[np.linspace(0, len(times) - 1, FRAMES).round().astype(np.int64)]
+def frame_shares(model: Model, clip: Clip, parts: Parts, times: np.ndarray) -> np.ndarray:
+    """(T,) per time, the largest share over ordered pairs of parts of one part's tested area
+    newly inside the other."""
     P = poses(model, clip, times, vertices=parts.vertices)
-    worst = 0.0
+    out = np.zeros(len(times))
     for (a, b), rest in parts.inside.items():
         corners, area = parts.query[a]
         total = float(area.sum())
@@ -121,5 +116,21 @@ def self_intersection(model: Model, clip: Clip, parts: Parts | None) -> float:
             continue
         for k in range(len(times)):
             new = _inside(P[k], corners, parts.proxy[b]) & ~rest
-            worst = max(worst, float(area[new].sum()) / total)
-    return worst
+            out[k] = max(out[k], float(area[new].sum()) / total)
+    return out
+
+
+def sampled_times(clip: Clip, frames: int = FRAMES) -> np.ndarray:
+    """At most ``frames`` of the clip's frame times, evenly spread (all of a shorter clip)."""
+    times = clip.tracks[0].times
+    if len(times) > frames:
+        times = times[np.linspace(0, len(times) - 1, frames).round().astype(np.int64)]
+    return times
+
+
+def self_intersection(model: Model, clip: Clip, parts: Parts | None) -> float:
+    """The largest share, over sampled frames and ordered pairs of parts, of one part's tested
+    area newly inside the other (0 with fewer than two parts or no tracks)."""
+    if parts is None or not clip.tracks:
+        return 0.0
+    return float(frame_shares(model, clip, parts, sampled_times(clip)).max())
