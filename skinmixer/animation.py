@@ -92,7 +92,6 @@ class _Candidates:
         m = plan.models[name]
         target, conf = plan.bone_maps[name]
         self.local, self.mapped, self.loop, shifts, ground = [], [], [], [], []
-        self.names = []                               # (clip name, rate) of each candidate clip
         height = self.height = float(np.ptp(rest_heights(m.skeleton))) or 1.0
         for rate in rates:
             for c in m.clips:
@@ -104,7 +103,6 @@ class _Candidates:
                 times = frame_times(c, fps / rate)
                 loc = _rotations(m, c, times)
                 g, self.weight = _mapped_globals(loc, target, conf, plan.skeleton)
-                self.names.append((c.name, rate))
                 self.local.append(loc)
                 self.mapped.append(g)
                 self.loop.append(_loops(loc))

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from . import native
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
@@ -73,7 +72,13 @@ def contact_bodies(positions: np.ndarray, triangles: np.ndarray, tol: float) -> 
         p = p[((p >= box_lo) & (p <= box_hi)).all(axis=1)]
         if not len(p):
             continue
-        d2, idx, _ = native.point_mesh_squared_distance(p, positions, triangles[faces])
+        d2, idx, _ = _native().point_mesh_squared_distance(p, positions, triangles[faces])
         for o in np.unique(comp[faces][idx[d2 <= tol * tol]]):
             parent[root(c)] = root(int(o))
     return np.array([root(c) for c in range(n)])[comp]
+
+
+def _native():
+    """libigl, imported when first needed: ``skinmixer info`` counts components without it."""
+    from . import native
+    return native

@@ -10,7 +10,6 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
-from scipy.spatial import cKDTree
 
 from .edges import edge_counts
 
@@ -133,6 +132,7 @@ def resample_loop(points: np.ndarray, step: float) -> np.ndarray:
 
 def loop_distance(a: np.ndarray, b: np.ndarray) -> float:
     """Symmetric mean nearest distance between two resampled loops."""
+    from scipy.spatial import cKDTree      # here: ``skinmixer info`` counts loops without it
     return 0.5 * (cKDTree(b).query(a)[0].mean() + cKDTree(a).query(b)[0].mean())
 
 

@@ -202,12 +202,16 @@ def _normalize_skin(J: np.ndarray, W: np.ndarray, first_joint: str, warn) -> Ski
     dup = np.zeros_like(W, dtype=bool)
     dup[:, 1:] = (J[:, 1:] == J[:, :-1]) & (W[:, 1:] > 0)
     if dup.any():
-        for v, k in np.argwhere(dup):
-            kk = k - 1
-            while dup[v, kk]:
-                kk -= 1
-            W[v, kk] += W[v, k]
-            W[v, k] = 0.0
+        # Each repeat's weight goes to the first slot of its run of equal joints (in slot
+        # order, as a loop would add them), over all vertices at once.
+        V, K = W.shape
+        start = np.tile(np.arange(K), (V, 1))
+        for k in range(1, K):
+            start[:, k] = np.where(dup[:, k], start[:, k - 1], k)
+        moved = W * dup
+        W = W * ~dup
+        np.add.at(W.reshape(-1), (np.arange(V)[:, None] * K + start).reshape(-1)[dup.reshape(-1)],
+                  moved.reshape(-1)[dup.reshape(-1)])
     order = np.argsort(-W, axis=1, kind="stable")
     J = np.take_along_axis(J, order, 1)
     W = np.take_along_axis(W, order, 1)
