@@ -15,6 +15,11 @@ confidences) with the temporal window (neighbours at distance 1 and 2 weighted 0
 0.1). Instead of the paper's per-frame argmax, the choice is a Viterbi path with a small
 cost for leaving the candidate clip's own frame order, computed for all frames at once
 from a T x C score matrix; a light temporal smoothing follows.
+
+Beyond the paper (issues 15 and 16): a still part under a moving driver costs (activity);
+completed legs are scored by how well their clip's treadmill matches the driver's (gait),
+offered at 1.25x too, and their feet are then planted (:mod:`.planting`); opt-in, a
+completed root takes the driver's travel and completed parts swing (:mod:`.secondary`).
 """
 
 from __future__ import annotations
@@ -349,7 +354,7 @@ def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps) ->
         # Legs are offered their clips at several speeds too, for the gait cost.
         n_feet = len(completed_feet(plan, ks, candidates))
         legs = opt.gait > 0 and n_feet > 0
-        key = (m, "legs") if legs else m
+        key = ("legs", m) if legs else m
         if key not in candidates:
             candidates[key] = _Candidates(plan, m, fps, GAIT_RATES if legs else (1.0,))
         cand = candidates[key]
