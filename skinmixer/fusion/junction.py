@@ -51,12 +51,13 @@ def remesh_junction(s: Surface, MV: np.ndarray, MF: np.ndarray, h: float, params
     local, JF_local = np.unique(s.triangles[junction], return_inverse=True)
     JF_local = JF_local.reshape(-1, 3)
     reach2, frac = (params.project_reach * h) ** 2, params.project_fraction
+    shape = native.distance_tree(MV, MF) if len(MF) else None
 
     def project(q):
         # Onto the blended shape; a cap far from it (an unpaired loop) just relaxes, or
         # everything there would land on one nearest point. Only part of the way: two
         # points whose nearest feature is the same mesh corner must not land on one position.
-        d2, _, C = native.point_mesh_squared_distance(q, MV, MF)
+        d2, _, C = shape(q)
         return np.where((d2 < reach2)[:, None], q + frac * (C - q), q)
 
     RV, RF, _, info = remesh(s.positions[local], JF_local, local < n_pres, junction_sizing(s, h, params),

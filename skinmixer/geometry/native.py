@@ -36,6 +36,22 @@ def point_mesh_squared_distance(P, V, F):
     return igl.point_mesh_squared_distance(_points(n, "the query points", P), V, _faces(n, F, len(V)))
 
 
+def distance_tree(V, F):
+    """An igl.AABB over V (m, 3), F (k, 3), built once: the returned f(P (n, 3)) -> d2, face,
+    closest is :func:`point_mesh_squared_distance` against that mesh (the same results)
+    without rebuilding the tree at every query (the remesher projects onto one shape 15
+    times)."""
+    n = "AABB"
+    V = _points(n, "the mesh", V)
+    F = _faces(n, F, len(V))
+    tree = igl.AABB()
+    tree.init(V, F)
+
+    def query(P):
+        return tree.squared_distance(V, F, _points(n, "the query points", P))
+    return query
+
+
 def fast_winding_number(V, F, Q):
     """igl.fast_winding_number(V (m, 3), F (k, 3), Q (n, 3)) -> (n,) winding numbers."""
     n = "fast_winding_number"

@@ -68,23 +68,39 @@ def _collapse_position(V, ring, keep, gone, options, limit):
     triangle's orientation and leaves no edge longer than ``limit`` or than the ring's
     longest edge already is (or a split would undo it); None if there is none.
 
-    ``ring`` (k, 3) are the triangles around the edge other than the two it removes.
+    ``ring`` (k, 3) are the triangles around the edge other than the two it removes. All
+    options are tested at once, with the products written out: this runs once per
+    collapse, on a handful of triangles, where numpy's general routines cost more than the
+    arithmetic (the same operations, so the same bits).
     """
     R = np.asarray(ring)
     P = V[R]                                              # (k, 3, 3)
-    before = np.cross(P[:, 1] - P[:, 0], P[:, 2] - P[:, 0])
-    small = 1e-12 * np.maximum(np.linalg.norm(before, axis=1), 1e-30)
-    limit = max(limit, float(np.linalg.norm(P - np.roll(P, -1, axis=1), axis=2).max()))
+    before = _cross(P[:, 1] - P[:, 0], P[:, 2] - P[:, 0])
+    small = 1e-12 * np.maximum(_length(before), 1e-30)
+    limit = max(limit, float(_length(P - P[:, _NEXT]).max()))
     moved = ((R == keep) | (R == gone))[..., None]
-    for pos in options:
-        Q = np.where(moved, pos, P)
-        after = np.cross(Q[:, 1] - Q[:, 0], Q[:, 2] - Q[:, 0])
-        if ((before * after).sum(axis=1) <= 0).any() or (np.linalg.norm(after, axis=1) < small).any():
-            continue
-        if (np.linalg.norm(Q - np.roll(Q, -1, axis=1), axis=2) > limit).any():
-            continue
-        return pos
-    return None
+    O = np.asarray(options, dtype=np.float64)             # (o, 3)
+    Q = np.where(moved[None], O[:, None, None, :], P[None])   # (o, k, 3, 3)
+    after = _cross(Q[:, :, 1] - Q[:, :, 0], Q[:, :, 2] - Q[:, :, 0])
+    ok = ~(((before * after).sum(axis=-1) <= 0).any(axis=1) | (_length(after) < small).any(axis=1))
+    ok &= ~(_length(Q - Q[:, :, _NEXT]) > limit).any(axis=(1, 2))
+    first = np.flatnonzero(ok)
+    return options[int(first[0])] if len(first) else None
+
+
+_NEXT = np.array([1, 2, 0])      # each triangle corner's next: the corners of its edges
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(..., 3) a x b, written out (np.cross's axis handling dominates on small arrays)."""
+    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
+                     a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
+
+
+def _length(x: np.ndarray) -> np.ndarray:
+    """(...) Euclidean length over the last axis, as np.linalg.norm computes it."""
+    return np.sqrt((x * x).sum(axis=-1))
 
 
 def _collapse(V, F, fixed, target, boundary_verts, forbidden, collapse, split):
