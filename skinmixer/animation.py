@@ -93,33 +93,42 @@ def _index_of(skeleton) -> dict[str, int]:
 class _Candidates:
     """Every frame of every clip of one model, as local rotations and mapped onto S_R."""
 
-    def __init__(self, plan: Plan, name: str, fps: int, rates=(1.0,)):
+    def __init__(self, plan: Plan, name: str, fps: int, rates=(1.0,), base: "_Candidates | None" = None):
         m = plan.models[name]
         target, conf = plan.bone_maps[name]
-        self.local, self.mapped, self.loop, shifts, ground = [], [], [], [], []
+        self.local, self.mapped, self.loop, self.shifts, ground = [], [], [], [], []
         height = self.height = float(np.ptp(rest_heights(m.skeleton))) or 1.0
+        # Each clip's treadmill, measured once (``base``, the same model's candidates at 1x,
+        # lends its clips as they are: a 3,000-joint rig is not mapped twice).
+        self.clip_ground = base.clip_ground if base is not None else \
+            [ground_velocity(m.skeleton, c, frame_times(c, fps)) for c in m.clips]
         for rate in rates:
-            for c in m.clips:
+            for i, c in enumerate(m.clips):
                 # A clip played ``rate`` times faster: legs that stride at another speed (issue 16);
                 # a clip standing still is only offered as it is.
-                gv = ground_velocity(m.skeleton, c, frame_times(c, fps))
+                gv = self.clip_ground[i]
                 if rate != 1.0 and np.linalg.norm(gv) < STANDING * height:
                     continue
-                times = frame_times(c, fps / rate)
-                loc = _rotations(m, c, times)
-                g, self.weight = _mapped_globals(loc, target, conf, plan.skeleton)
+                if rate == 1.0 and base is not None:
+                    loc, g, lp, sh = base.local[i], base.mapped[i], base.loop[i], base.shifts[i]
+                    self.weight = base.weight
+                else:
+                    times = frame_times(c, fps / rate)
+                    loc = _rotations(m, c, times)
+                    g, self.weight = _mapped_globals(loc, target, conf, plan.skeleton)
+                    lp, sh = _loops(loc), _shifts(m, c, times)
                 self.local.append(loc)
                 self.mapped.append(g)
-                self.loop.append(_loops(loc))
-                shifts.append(_shifts(m, c, times))
+                self.loop.append(lp)
+                self.shifts.append(sh)
                 ground.append(np.tile(rate * gv, (len(loc), 1)))
         if not m.clips:     # a model without clips offers its rest pose
             loc = np.tile([0.0, 0, 0, 1], (1, m.skeleton.n_joints, 1))
             g, self.weight = _mapped_globals(loc, target, conf, plan.skeleton)
             self.local, self.mapped, self.loop = [loc], [g], [False]
-            shifts, ground = [np.zeros((1, m.skeleton.n_joints, 3))], [np.zeros((1, 3))]
+            self.shifts, ground = [np.zeros((1, m.skeleton.n_joints, 3))], [np.zeros((1, 3))]
         self.all_local = np.concatenate(self.local)
-        self.all_shift = np.concatenate(shifts)      # (N, J, 3) translation keys off the rest, world-aligned
+        self.all_shift = np.concatenate(self.shifts)  # (N, J, 3) translation keys off the rest, world-aligned
         # (N, 3) the treadmill each frame's clip strides on: its model's own feet in contact,
         # relative to the root (planting.ground_velocity), times the rate it plays at.
         self.ground = np.concatenate(ground)
@@ -354,10 +363,11 @@ def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps) ->
         # Legs are offered their clips at several speeds too, for the gait cost.
         n_feet = len(completed_feet(plan, ks, candidates))
         legs = opt.gait > 0 and n_feet > 0
-        key = ("legs", m) if legs else m
-        if key not in candidates:
-            candidates[key] = _Candidates(plan, m, fps, GAIT_RATES if legs else (1.0,))
-        cand = candidates[key]
+        if m not in candidates:
+            candidates[m] = _Candidates(plan, m, fps)
+        if legs and ("legs", m) not in candidates:
+            candidates[("legs", m)] = _Candidates(plan, m, fps, GAIT_RATES, base=candidates[m])
+        cand = candidates[("legs", m) if legs else m]
         act = (drive, cand.activity(jm), opt.activity) if drive is not None else None
         gait = None
         if legs:

@@ -17,11 +17,13 @@ of the leg's length.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from .joint_names import role
 from .model import Clip
-from .skinning import global_transforms, local_poses, tree_products
+from .skinning import local_poses, tree_products
 from .transforms import matrix_to_quat, quat_conj, quat_mul, quat_normalize, trs_to_matrix
 
 FOOT_BAND = 0.15   # a foot is a chain end within this share of the skeleton's height from its lowest joint, ...
@@ -50,22 +52,30 @@ def feet(skeleton, joints: np.ndarray, clips=()) -> np.ndarray:
         return joints
     y = rest_heights(skeleton)
     lo, height = float(y.min()), float(np.ptp(y)) or 1.0
+    par = skeleton.parents
     inside = np.zeros(skeleton.n_joints, dtype=bool)
     inside[joints] = True
     has_child = np.zeros(skeleton.n_joints, dtype=bool)
-    p = skeleton.parents[joints]
+    p = par[joints]
     has_child[p[(p >= 0) & inside[np.maximum(p, 0)]]] = True
-    cand = set()
-    for j in joints[~has_child[joints]]:
-        chain = [int(j)]
-        while skeleton.parents[chain[-1]] >= 0 and inside[skeleton.parents[chain[-1]]] and len(chain) < 3:
-            chain.append(int(skeleton.parents[chain[-1]]))
-        # A root or an IK helper (a pole target swung below the floor) is no foot.
-        chain = [c for c in chain if skeleton.parents[c] >= 0 and role(skeleton.names[c]) != "helper"]
-        if chain:
-            k = min(chain, key=lambda c: y[c])
-            if y[k] <= lo + FOOT_BAND * height:
-                cand.add(k)
+    # Each chain end and its two parents in the part, all at once (a rig with thousands of
+    # leaves costs no Python loop over them).
+    chain = [joints[~has_child[joints]]]
+    for _ in range(2):
+        up = np.where(chain[-1] >= 0, par[np.maximum(chain[-1], 0)], -1)
+        chain.append(np.where((chain[-1] >= 0) & (up >= 0) & inside[np.maximum(up, 0)], up, -1))
+    M = np.stack(chain, axis=1)                                        # (E, 3), -1 past the chain
+    ok = (M >= 0) & (par[np.maximum(M, 0)] >= 0)
+    band = lo + FOOT_BAND * height
+    low = ok & (y[np.maximum(M, 0)] <= band)
+    # A root or an IK helper (a pole target swung below the floor) is no foot; only the
+    # joints low enough to be one are asked their names.
+    helper = {int(j) for j in np.unique(M[low]) if role(skeleton.names[j]) == "helper"}
+    if helper:
+        ok &= ~np.isin(M, list(helper))
+    yv = np.where(ok, y[np.maximum(M, 0)], np.inf)
+    k = M[np.arange(len(M)), np.argmin(yv, axis=1)]
+    cand = set(k[yv.min(axis=1) <= band].tolist()) if len(M) else set()
     cand = np.array(sorted(cand), dtype=np.int64)
     clips = [c for c in clips if c.tracks]
     if clips and len(cand):
@@ -102,8 +112,21 @@ def _times(clip: Clip, fps: int = 30) -> np.ndarray:
 
 
 def rest_heights(skeleton) -> np.ndarray:
-    """(J,) world height of every joint in the rest pose."""
-    return global_transforms(skeleton, *local_poses(skeleton, None, [0.0]))[0, :, 1, 3]
+    """(J,) world height of every joint in the rest pose (kept for the last few skeletons:
+    the feet of a 3,000-deep chain are asked for once per clip)."""
+    def raw(a, dtype):
+        return np.ascontiguousarray(a, dtype=dtype).tobytes()
+    return _rest_heights(raw(skeleton.parents, np.int64), raw(skeleton.translations, np.float64),
+                         raw(skeleton.rotations, np.float64), raw(skeleton.scales, np.float64), skeleton.n_joints).copy()
+
+
+@functools.lru_cache(maxsize=16)
+def _rest_heights(parents: bytes, translations: bytes, rotations: bytes, scales: bytes, n: int) -> np.ndarray:
+    par = np.frombuffer(parents, dtype=np.int64)
+    T = np.frombuffer(translations, dtype=np.float64).reshape(1, n, 3)
+    R = np.frombuffer(rotations, dtype=np.float64).reshape(1, n, 4)
+    S = np.frombuffer(scales, dtype=np.float64).reshape(1, n, 3)
+    return tree_products(par, trs_to_matrix(T, R, S), np.matmul, item_dims=2)[0, :, 1, 3]
 
 
 def root_joint(skeleton) -> int:

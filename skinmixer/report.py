@@ -11,7 +11,7 @@ import numpy as np
 from . import __version__
 from .metrics import far_field_error, jitter_ratio, junction_faces, model_mesh_metrics, seam_band, weight_metrics
 from .metrics.animation import (foot_figures, frozen_fraction, mesh_stretch, part_motion, source_frozen_fraction,
-                                stretch_edges)
+                                pose_clip, stretch_edges)
 from .metrics.intersection import intersection_parts, self_intersection
 from .metrics.guards import animation_warnings, contact_warnings, mesh_warnings, scale_warnings
 from .metrics.mesh import face_provenance
@@ -92,7 +92,8 @@ def animation_section(plan, surf, model: Model, provenance=None, cleared: dict |
                     "jitter_ratio": jitter_ratio(plan, model, clip, driven, diag, cache, posed),
                     **part_motion(plan, model, clip, driven, diag, motion_cache, posed),
                     **foot_figures(plan, model, clip, driven, diag, motion_cache, posed),
-                    "self_intersection": self_intersection(model, clip, parts),
+                    "self_intersection": self_intersection(model, clip, parts,
+                                                           pose_clip(model.skeleton, clip, times, posed)[3]),
                     "clearance_deg": (cleared or {}).get(clip.name, 0.0),
                     "mesh_stretch": mesh_stretch(model, clip, edges=out_edges),
                     "source_mesh_stretch": _source_stretch(plan, names, src_name, clip_name, stretch_cache),

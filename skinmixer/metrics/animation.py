@@ -37,6 +37,9 @@ def _posed(skeleton, clip: Clip | None, times, memo: dict | None = None):
     return out
 
 
+pose_clip = _posed         # the same, for the report's other figures of a clip (self_intersection)
+
+
 MAX_VERTICES = 20_000     # far-field check: more vertices than this are sampled, per part
 MAX_EDGES = 65_536        # mesh stretch: more edges than this are sampled
 

@@ -19,8 +19,8 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ..geometry import native
-from ..model import Clip, Model
-from ..skinning import poses
+from ..model import Clip, Model, Skin
+from ..skinning import lbs, poses, skinning_matrices
 
 NEAR_JUNCTION = 2.0   # faces this many junction edge lengths from the junction are not tested
 MAX_QUERY = 1500      # faces of a part tested per frame, at most
@@ -104,10 +104,17 @@ def _inside(P: np.ndarray, corners: np.ndarray, proxy: np.ndarray) -> np.ndarray
     return native.fast_winding_number(P, proxy, P[corners].mean(axis=1)) > 0.5
 
 
-def frame_shares(model: Model, clip: Clip, parts: Parts, times: np.ndarray) -> np.ndarray:
+def frame_shares(model: Model, clip: Clip, parts: Parts, times: np.ndarray, G: np.ndarray | None = None) -> np.ndarray:
     """(T,) per time, the largest share over ordered pairs of parts of one part's tested area
-    newly inside the other."""
-    P = poses(model, clip, times, vertices=parts.vertices)
+    newly inside the other; ``G`` (T, J, 4, 4): the clip's joint transforms at ``times`` when
+    already known (a model without morph targets is then skinned without posing it again)."""
+    if G is not None and not model.mesh.morph_targets:
+        v = parts.vertices
+        skin = Skin(model.skin.joints[v], model.skin.weights[v])
+        M = skinning_matrices(model.skeleton, G)
+        P = np.stack([lbs(model.mesh.positions[v], skin, M[k]) for k in range(len(times))])
+    else:
+        P = poses(model, clip, times, vertices=parts.vertices)
     out = np.zeros(len(times))
     for (a, b), rest in parts.inside.items():
         corners, area = parts.query[a]
@@ -120,17 +127,23 @@ def frame_shares(model: Model, clip: Clip, parts: Parts, times: np.ndarray) -> n
     return out
 
 
+def sampled_frames(clip: Clip, frames: int = FRAMES) -> np.ndarray:
+    """(n,) indices of at most ``frames`` of the clip's frame times, evenly spread (all of a
+    shorter clip)."""
+    n = len(clip.tracks[0].times)
+    return np.linspace(0, n - 1, frames).round().astype(np.int64) if n > frames else np.arange(n)
+
+
 def sampled_times(clip: Clip, frames: int = FRAMES) -> np.ndarray:
     """At most ``frames`` of the clip's frame times, evenly spread (all of a shorter clip)."""
-    times = clip.tracks[0].times
-    if len(times) > frames:
-        times = times[np.linspace(0, len(times) - 1, frames).round().astype(np.int64)]
-    return times
+    return clip.tracks[0].times[sampled_frames(clip, frames)]
 
 
-def self_intersection(model: Model, clip: Clip, parts: Parts | None) -> float:
+def self_intersection(model: Model, clip: Clip, parts: Parts | None, G: np.ndarray | None = None) -> float:
     """The largest share, over sampled frames and ordered pairs of parts, of one part's tested
-    area newly inside the other (0 with fewer than two parts or no tracks)."""
+    area newly inside the other (0 with fewer than two parts or no tracks). ``G`` (T, J, 4, 4):
+    the clip's joint transforms at every one of its frame times, when already known."""
     if parts is None or not clip.tracks:
         return 0.0
-    return float(frame_shares(model, clip, parts, sampled_times(clip)).max())
+    k = sampled_frames(clip)
+    return float(frame_shares(model, clip, parts, clip.tracks[0].times[k], None if G is None else G[k]).max())
