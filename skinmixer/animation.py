@@ -32,7 +32,8 @@ from .options import Completion
 from .planting import feet, ground_velocity, plant_feet, rest_heights
 from .secondary import add_secondary
 from .skinning import global_transforms, local_poses, tree_products
-from .transforms import decompose_matrix, invert_affine, matrix_to_quat, quat_mul, quat_normalize, slerp
+from .transforms import (continuous_signs, decompose_matrix, invert_affine, matrix_to_quat, quat_mul,
+                         quat_normalize, slerp)
 
 FPS = 30
 # Completion defaults; a recipe's "completion" object overrides them (see options.Completion).
@@ -76,14 +77,6 @@ def _rot_part(m: np.ndarray) -> np.ndarray:
     """(..., 3, 3) rotation part of affine matrices (..., 4, 4), scale taken out per axis."""
     a = m[..., :3, :3]
     return a / np.linalg.norm(a, axis=-2, keepdims=True)
-
-
-def _continuous_signs(q: np.ndarray) -> np.ndarray:
-    """(T, ..., 4) quaternions with signs flipped so that consecutive frames have a
-    non-negative dot product (LINEAR interpolation then takes the short way)."""
-    d = np.sum(q[1:] * q[:-1], axis=-1, keepdims=True)
-    flip = np.cumprod(np.where(d < 0, -1.0, 1.0), axis=0)
-    return np.concatenate([q[:1], q[1:] * flip])
 
 
 def _index_of(skeleton) -> dict[str, int]:
@@ -243,7 +236,7 @@ def transfer_clip(plan: Plan, model_name: str, clip: Clip, fps: int = FPS, candi
     for k, j in zip(tops, driver[tops]):
         if np.ptp(S[:, j], axis=1).max() < 1e-6:
             s[:, k] = S[:, j, :1]
-    r = _continuous_signs(quat_normalize(r))
+    r = continuous_signs(quat_normalize(r))
     tol = 1e-7 * max(1.0, np.abs(sk_r.translations).max())
     moves = np.abs(t - sk_r.translations).max(axis=(0, 2)) > tol
     scaled = np.abs(s - 1).max(axis=(0, 2)) > 1e-6
@@ -618,7 +611,7 @@ def _similarity(a: np.ndarray, b: np.ndarray, w: np.ndarray, budget: int = 1 << 
 
 def _smooth(q: np.ndarray, passes: int = 2) -> np.ndarray:
     """Light temporal smoothing of (T, ..., 4) quaternions, [1/4, 1/2, 1/4], ends kept."""
-    q = _continuous_signs(q)
+    q = continuous_signs(q)
     for _ in range(passes):
         if len(q) < 3:
             break

@@ -18,6 +18,7 @@ import numpy as np
 
 from .metrics.intersection import frame_shares, intersection_parts, sampled_times
 from .model import Clip, Model, Track
+from .planting import segments
 from .skinning import global_transforms, local_poses
 from .transforms import matrix_to_quat, quat_conj, quat_mul, quat_normalize
 
@@ -65,10 +66,8 @@ def clear_intersections(model: Model, face_model: np.ndarray, fused: dict[int, s
 
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     """Inclusive runs of True, those closer than 2 RAMP frames merged."""
-    d = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
-    runs = list(zip(np.nonzero(d == 1)[0], np.nonzero(d == -1)[0] - 1))
     merged: list[tuple[int, int]] = []
-    for a, b in runs:
+    for a, b in segments(mask):
         if merged and a - merged[-1][1] <= 2 * RAMP:
             merged[-1] = (merged[-1][0], b)
         else:

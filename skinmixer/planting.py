@@ -24,7 +24,7 @@ import numpy as np
 from .joint_names import role
 from .model import Clip
 from .skinning import local_poses, tree_products
-from .transforms import matrix_to_quat, quat_conj, quat_mul, quat_normalize, trs_to_matrix
+from .transforms import continuous_signs, matrix_to_quat, quat_conj, quat_mul, quat_normalize, trs_to_matrix
 
 FOOT_BAND = 0.15   # a foot is a chain end within this share of the skeleton's height from its lowest joint, ...
 GROUND = 0.05      # ... that comes within this share of it of the ground (its lowest in a clip) ...
@@ -153,10 +153,10 @@ def clean_runs(mask: np.ndarray, gap: int = 2, shortest: int = 3) -> np.ndarray:
     released every frame."""
     out = mask.copy()
     for i in range(mask.shape[1]):
-        for a, b in _segments(~out[:, i]):
+        for a, b in segments(~out[:, i]):
             if 0 < a and b < len(out) - 1 and b - a + 1 <= gap:
                 out[a:b + 1, i] = True
-        for a, b in _segments(out[:, i]):
+        for a, b in segments(out[:, i]):
             if b - a + 1 < shortest:
                 out[a:b + 1, i] = False
     return out
@@ -249,7 +249,7 @@ def bend_normals(A: np.ndarray, B: np.ndarray, C: np.ndarray, hip: np.ndarray) -
     return _rotate(hip, np.broadcast_to(local, n.shape))
 
 
-def _segments(mask: np.ndarray) -> list[tuple[int, int]]:
+def segments(mask: np.ndarray) -> list[tuple[int, int]]:
     """[(a, b)] inclusive runs of True in a (T,) bool."""
     d = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
     return list(zip(np.nonzero(d == 1)[0], np.nonzero(d == -1)[0] - 1))
@@ -278,7 +278,7 @@ def plant_targets(P: np.ndarray, root: np.ndarray, times: np.ndarray, contact: n
     moved = np.concatenate([np.zeros((1, 3)), np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(times)[:, None], axis=0)])
     drift = root * [1.0, 0.0, 1.0] + moved                              # where the ground has moved to
     for i in range(f):
-        for a, b in _segments(contact[:, i]):
+        for a, b in segments(contact[:, i]):
             t = np.arange(max(0, a - blend), min(T - 1, b + blend) + 1)
             planted = out[a, i] + drift[t] - drift[a]
             far = float(np.linalg.norm(planted - out[t, i], axis=1).max())
@@ -360,7 +360,7 @@ def plant_feet(skeleton, clip: Clip, foot: np.ndarray, completed: np.ndarray, ve
         # Local rotations under the new parents; the foot keeps its world orientation.
         new = {hp: quat_mul(quat_conj(qp), qh2), k: quat_mul(quat_conj(qh2), qk2), f: quat_mul(quat_conj(qk2), qf)}
         for j, q in new.items():
-            rot[j].values = _signs(quat_normalize(q))
+            rot[j].values = continuous_signs(quat_normalize(q))
     return len(chains)
 
 
@@ -372,10 +372,3 @@ def _smoothed(x: np.ndarray, passes: int = 2) -> np.ndarray:
         if len(x) >= 3:
             x[1:-1] = 0.25 * x[:-2] + 0.5 * x[1:-1] + 0.25 * x[2:]
     return x
-
-
-def _signs(q: np.ndarray) -> np.ndarray:
-    """(T, 4) with consecutive frames' dot products non-negative."""
-    d = np.sum(q[1:] * q[:-1], axis=-1)
-    flip = np.cumprod(np.where(d < 0, -1.0, 1.0))
-    return np.concatenate([q[:1], q[1:] * flip[:, None]])

@@ -162,3 +162,11 @@ def euler_to_quat(deg) -> np.ndarray:
     qy = np.stack([z, np.sin(a[..., 1]), z, np.cos(a[..., 1])], -1)
     qz = np.stack([z, z, np.sin(a[..., 2]), np.cos(a[..., 2])], -1)
     return quat_normalize(quat_mul(qz, quat_mul(qy, qx)))
+
+
+def continuous_signs(q: np.ndarray) -> np.ndarray:
+    """(T, ..., 4) quaternions with signs flipped so that consecutive frames have a
+    non-negative dot product (LINEAR interpolation then takes the short way)."""
+    d = np.sum(q[1:] * q[:-1], axis=-1, keepdims=True)
+    flip = np.cumprod(np.where(d < 0, -1.0, 1.0), axis=0)
+    return np.concatenate([q[:1], q[1:] * flip])
