@@ -49,7 +49,7 @@ def mesh_section(plan, surf, model: Model, provenance=None) -> dict:
     inputs = {n: plan.models[n].mesh for n in surf.models}
     provenance = provenance if provenance is not None else _provenance(plan, surf, model)
     return {**facts, **model_mesh_metrics(model, inputs, surf.facts["voxel"], plan.recipe.fusion, provenance),
-            **seam_band(plan, model, junction_faces(model), provenance, list(surf.models))}
+            **seam_band(plan, model, junction_faces(model), provenance, list(surf.models), surf.presence)}
 
 
 def animation_section(plan, surf, model: Model, provenance=None, cleared: dict | None = None) -> list[dict]:

@@ -114,6 +114,26 @@ def lbs(positions: np.ndarray, skin: Skin, M: np.ndarray) -> np.ndarray:
     return np.einsum("vij,vj->vi", blend[:, :3, :3], positions) + blend[:, :3, 3]
 
 
+def lbs_many(positions: np.ndarray, skin: Skin, M: np.ndarray) -> np.ndarray:
+    """Linear blend skinning at N poses at once: (N, V, 3) from (V, 3) bind-space positions and
+    (N, J, 4, 4) skinning matrices.
+
+    One sparse product of the (V, J) weights with every pose's 3 x 4 matrices (issue 17:
+    the report poses tens of thousands of vertices at many times); no (V, K, 4, 4) gather.
+    The sums run in another order than :func:`lbs`'s, so the last bits can differ: for
+    measurements, not for what is written.
+    """
+    import scipy.sparse as sp
+    V, K = skin.joints.shape
+    N, J = M.shape[:2]
+    W = sp.csr_matrix((skin.weights.ravel(), (np.repeat(np.arange(V), K), skin.joints.ravel())), shape=(V, J))
+    B = np.asarray(W @ np.ascontiguousarray(M[:, :, :3, :].transpose(1, 0, 2, 3)).reshape(J, N * 12))
+    B = B.reshape(V, N, 3, 4)
+    out = np.einsum("vnij,vj->nvi", B[..., :3], positions)
+    out += B[..., 3].transpose(1, 0, 2)
+    return out
+
+
 def dual_quaternions(M: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Dual quaternion and stretch of each skinning matrix, as DQS blends them.
 
@@ -197,13 +217,15 @@ def morph_weights(model: Model, clip: Clip | None, time: float) -> np.ndarray:
     return w
 
 
-def poses(model: Model, clip: Clip | str | None, times, method: str = "lbs", vertices=None) -> np.ndarray:
+def poses(model: Model, clip: Clip | str | None, times, method: str = "lbs", vertices=None,
+          batched: bool = False) -> np.ndarray:
     """Posed positions (N, V', 3) of ``model`` at every one of ``times`` (N,).
 
     The clip is sampled once for all times (one call per track, not per track and time);
     ``vertices`` (V',) restricts the output to those vertices. ``clip`` None poses the rest
     pose. Morph targets are applied in bind space before skinning; ``method`` is ``"lbs"``
-    or ``"dqs"``.
+    or ``"dqs"``. ``batched``: LBS of all times at once (:func:`lbs_many`), where no morph
+    target is weighted, for measurements.
     """
     if method not in ("lbs", "dqs"):
         raise ValueError(f"unknown skinning method {method!r} (lbs or dqs)")
@@ -216,6 +238,9 @@ def poses(model: Model, clip: Clip | str | None, times, method: str = "lbs", ver
     skin = Skin(model.skin.joints[idx], model.skin.weights[idx])
     base = model.mesh.positions[idx]
     targets = np.stack([mt.positions[idx] for mt in model.mesh.morph_targets]) if model.mesh.morph_targets else None
+    if batched and method == "lbs" and (targets is None or not any(np.any(morph_weights(model, clip, float(x)))
+                                                                   for x in t)):
+        return lbs_many(base, skin, M)
     out = np.empty((t.size, len(idx), 3))
     for k in range(t.size):
         p = base

@@ -7,7 +7,7 @@ from conftest import asset
 from skinmixer.gltf import read
 from skinmixer.keyframes import sample_track
 from skinmixer.model import Skin, Track
-from skinmixer.skinning import dqs, global_transforms, lbs, local_poses, pose, poses, skinning_matrices
+from skinmixer.skinning import dqs, global_transforms, lbs, lbs_many, local_poses, pose, poses, skinning_matrices
 from skinmixer.transforms import trs_to_matrix
 
 
@@ -87,3 +87,19 @@ def test_poses_at_many_times_equal_one_pose_at_a_time(method):
         assert np.allclose(many[k], pose(m, clip, float(t), method)[verts], atol=1e-12)
     with pytest.raises(ValueError):
         poses(m, clip, times, "bogus")
+
+
+def test_batched_poses_match_one_pose_at_a_time():
+    """lbs_many (one sparse product for every time) agrees with lbs to rounding, a vertex's
+    repeated joint included."""
+    m = read(asset("fox"))
+    clip = m.clips[0]
+    times = np.linspace(clip.start, clip.end, 6)
+    verts = np.arange(0, m.mesh.n_vertices, 3)
+    batched = poses(m, clip, times, vertices=verts, batched=True)
+    scale = np.abs(m.mesh.positions).max()
+    assert np.abs(batched - poses(m, clip, times, vertices=verts)).max() < 1e-12 * scale
+    skin = Skin(np.array([[1, 1, 0, 0]]), np.array([[0.25, 0.25, 0.5, 0.0]]))
+    M = np.stack([trs_to_matrix([j, 0, 0], [0, 0, 0, 1], [1, 1, 1]) for j in range(2)])
+    p = np.array([[1.0, 2.0, 3.0]])
+    assert np.allclose(lbs_many(p, skin, M[None])[0], lbs(p, skin, M), atol=1e-15)

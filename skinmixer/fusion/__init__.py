@@ -19,7 +19,7 @@ from ..options import FusionParams
 from .cut import cut_isosurface
 from .field import Samples, blend, grid, model_fields, relations, sample
 from .junction import remesh_junction, split_seam
-from .presence import fusion_region, fuzzy_faces, model_presence
+from .presence import fusion_region, fuzzy_faces, model_presence, presence_base
 from .preserve import preserved_faces
 from .preview import preview
 from .stitch import cut_loops, keep_reaching, open_lone_loops, stitch
@@ -45,13 +45,14 @@ def fuse(plan, progress=None, params: FusionParams | None = None) -> Surface:
     names = list(plan.order)
     models = [plan.models[n] for n in names]
     # Presence, first without the region, to find the fuzzy faces that define it.
-    pres = [model_presence(m, plan.geometry[n], params=params) for n, m in zip(names, models)]
+    bases = [presence_base(m, plan.geometry[n], params) for n, m in zip(names, models)]
+    pres = [model_presence(m, plan.geometry[n], None, params, b) for n, m, b in zip(names, models, bases)]
     fused = np.array([plan.skeleton.bind_matrices[j, :3, 3] for j, o in enumerate(plan.origins) if len(o) > 1]).reshape(-1, 3)
     region, h = fusion_region(models, pres, fused, params)
     fuzzy = sum(int(fuzzy_faces(p).sum()) for p in pres)
     if region is None:
-        return _whole_pieces(names, models, pres, h, params, timings, t0)
-    pres = [model_presence(m, plan.geometry[n], region, params) for n, m in zip(names, models)]
+        return _whole_pieces(names, models, pres, h, params, timings, t0, bases)
+    pres = [model_presence(m, plan.geometry[n], region, params, b) for n, m, b in zip(names, models, bases)]
     lap("presence")
     union, linked = relations(plan.recipe.actions, names)
     fields = model_fields(names, models, pres, union, linked)
@@ -85,10 +86,11 @@ def fuse(plan, progress=None, params: FusionParams | None = None) -> Surface:
     timings["total"] = time.perf_counter() - t0
     out.facts.update({"voxel": h, "voxel_nominal": nominal, "grid": list(dims), "fuzzy_faces": fuzzy,
                       "timings_s": {k: round(v, 4) for k, v in timings.items()}})
+    out.presence = dict(zip(names, bases))
     return out
 
 
-def _whole_pieces(names, models, pres, h, params, timings, t0) -> Surface:
+def _whole_pieces(names, models, pres, h, params, timings, t0, bases) -> Surface:
     """The surface when nothing blends: every piece was decided whole (kept or dropped), so
     the kept pieces are the output, closed where they were closed, with no junction."""
     keep = [p.decided == 1 for p in pres]
@@ -101,4 +103,5 @@ def _whole_pieces(names, models, pres, h, params, timings, t0) -> Surface:
     timings["total"] = time.perf_counter() - t0
     out.facts.update({"voxel": h, "voxel_nominal": h, "grid": [0, 0, 0], "quad_pairs": 0,
                       "timings_s": {k: round(v, 4) for k, v in timings.items()}})
+    out.presence = dict(zip(names, bases))
     return out

@@ -11,7 +11,7 @@ opening and closing on the face graph (Roessl et al. 2000).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
@@ -68,17 +68,35 @@ def smooth_presence(p: np.ndarray, tris: np.ndarray, iterations: int = 3, snap: 
     return np.clip(p, 0.0, 1.0)
 
 
-def model_presence(model: Model, geometry: np.ndarray, region: tuple[np.ndarray, np.ndarray] | None = None,
-                   params: FusionParams = FusionParams()) -> ModelPresence:
-    """Presence, components and whole-component decisions of one input.
+@dataclass
+class PresenceBase:
+    """What :func:`model_presence` computes before any decision, shared by its calls with and
+    without the fusion region and by the report (issue 17: a dense mesh's weld, smoothing
+    and components once per mix, not once per call).
 
-    Parameters
+    Attributes
     ----------
-    geometry : (J,) bool joints whose weighted geometry survives (from the plan)
-    region : optional (lo, hi) box of the fusion; a constant-presence component that
-        touches it still takes part (the receiver of an attach is all ones)
-    params : snapping, smoothing and the secondary-part variance
+    canon : (V,) int welded index of each vertex; tris : (F, 3) welded triangles
+    smoothed : (V,) the smoothed presence (copies of a welded vertex agree)
+    component : (F,) int component label of each face
+    narrowed : {width: (V,) :func:`narrow_presence` of ``smoothed``}, filled on demand
     """
+
+    canon: np.ndarray
+    tris: np.ndarray
+    smoothed: np.ndarray
+    component: np.ndarray
+    narrowed: dict = field(default_factory=dict)
+
+    def narrow(self, positions: np.ndarray, width: float) -> np.ndarray:
+        """(V,) the narrowed presence (:func:`narrow_presence`) at ``width``, on every vertex."""
+        if width not in self.narrowed:
+            self.narrowed[width] = narrow_presence(self.smoothed, self.tris, positions, width)[self.canon]
+        return self.narrowed[width]
+
+
+def presence_base(model: Model, geometry: np.ndarray, params: FusionParams = FusionParams()) -> PresenceBase:
+    """The decision-free part of :func:`model_presence`: weld, presence, smoothing, components."""
     canon = weld_by_position(model.mesh.positions)
     tris = canon[model.mesh.triangles]
     p = model.skin.weight_on(geometry)
@@ -88,7 +106,23 @@ def model_presence(model: Model, geometry: np.ndarray, region: tuple[np.ndarray,
     p = (sums / np.maximum(counts, 1))[canon]
     # Smoothing runs on the welded triangles: the copies take their welded vertex's value.
     p = smooth_presence(p, tris, params.presence_smoothing, params.presence_snap)[canon]
-    comp = face_components(tris, len(p))
+    return PresenceBase(canon, tris, p, face_components(tris, len(p)))
+
+
+def model_presence(model: Model, geometry: np.ndarray, region: tuple[np.ndarray, np.ndarray] | None = None,
+                   params: FusionParams = FusionParams(), base: PresenceBase | None = None) -> ModelPresence:
+    """Presence, components and whole-component decisions of one input.
+
+    Parameters
+    ----------
+    geometry : (J,) bool joints whose weighted geometry survives (from the plan)
+    region : optional (lo, hi) box of the fusion; a constant-presence component that
+        touches it still takes part (the receiver of an attach is all ones)
+    params : snapping, smoothing and the secondary-part variance
+    base : :func:`presence_base` of the same model, geometry and params, when already known
+    """
+    b = base if base is not None else presence_base(model, geometry, params)
+    canon, tris, p, comp = b.canon, b.tris, b.smoothed, b.component
     decided = -np.ones(len(tris), dtype=np.int64)
     sizes = np.bincount(comp) if len(comp) else np.zeros(0, dtype=np.int64)
     pos = model.mesh.positions
@@ -105,7 +139,7 @@ def model_presence(model: Model, geometry: np.ndarray, region: tuple[np.ndarray,
     if params.junction_width > 0:
         blended = np.zeros(len(p), dtype=bool)
         blended[tris[decided < 0]] = True
-        p = np.where(blended, narrow_presence(p, tris, pos, params.junction_width), p)[canon]
+        p = np.where(blended[canon], b.narrow(pos, params.junction_width), p)
     return ModelPresence(canon, tris, p, comp, decided)
 
 
@@ -120,20 +154,57 @@ def narrow_presence(p: np.ndarray, tris: np.ndarray, positions: np.ndarray, widt
     presence where that is already farther from 1/2: the band is never wider than before.
     Vertices of a piece that never crosses 1/2 go to the side they are on.
 
+    Only the mesh near the line is searched (issue 17: the cost follows the cut, not the
+    mesh): a path along the mesh is never shorter than the straight line, so no vertex
+    farther than the widest ramp from every crossing point can be inside a ramp; those go
+    to their side, as the ramp clipped to 0 or 1 puts them.
+
     Parameters
     ----------
     p : (V,) smoothed presence; tris : (F, 3) welded triangles; positions : (V, 3)
     width : band half-width in local edge lengths
     """
-    edges = unique_pairs(face_edges(tris, sort=True))
-    scale = width * vertex_edge_length(positions, tris, edges)
-    d, entry = isoline_distance(positions, tris, p, 0.5, limit=float(scale.max()) if len(scale) else 0.0, edges=edges)
-    scale = scale[entry]              # the edge length where the path leaves the line
     kept = p >= 0.5
+    out = np.where(kept, np.maximum(p, 1.0), np.minimum(p, 0.0))
+    fp = p[tris]
+    line = ((fp > 0.5).any(axis=1) & (fp < 0.5).any(axis=1)) | (fp == 0.5).any(axis=1)
+    if not line.any() or not ((p > 0) & (p < 1)).any():
+        return out
+    # Every vertex of a face the line crosses (the ends of the crossing edges, where paths
+    # enter the mesh) with all its faces, so its mean edge length is the whole mesh's.
+    n = len(p)
+    ends = np.zeros(n, dtype=bool)
+    ends[tris[line]] = True
+    near = ends[tris].any(axis=1)
+    near_edges = unique_pairs(face_edges(tris[near], sort=True))
+    limit = width * float(vertex_edge_length(positions, tris[near], near_edges)[ends].max())
+    e = near_edges[ends[near_edges].all(axis=1)]
+    a, b = p[e[:, 0]] - 0.5, p[e[:, 1]] - 0.5
+    cross = a * b < 0
+    t = (a[cross] / (a[cross] - b[cross]))[:, None]
+    sources = np.vstack([positions[e[cross, 0]] + t * (positions[e[cross, 1]] - positions[e[cross, 0]]),
+                         positions[np.nonzero(ends & (p == 0.5))[0]]])
+    # The vertices within ``limit`` of the line, straight: a box first, then a tree.
+    lo, hi = sources.min(axis=0) - limit, sources.max(axis=0) + limit
+    cand = np.nonzero(((positions >= lo) & (positions <= hi)).all(axis=1))[0]
+    from scipy.spatial import cKDTree
+    d, _ = cKDTree(sources).query(positions[cand], distance_upper_bound=limit * (1 + 1e-9))
+    region = ends.copy()
+    region[cand[np.isfinite(d)]] = True
+    sub = region[tris].any(axis=1)
+    verts, local = np.unique(tris[sub], return_inverse=True)
+    F = local.reshape(-1, 3)
+    V, q = positions[verts], p[verts]
+    edges = unique_pairs(face_edges(F, sort=True))
+    scale = width * vertex_edge_length(V, F, edges)
+    dist, entry = isoline_distance(V, F, q, 0.5, limit=limit, edges=edges)
+    scale = scale[entry]              # the edge length where the path leaves the line
+    inside = q >= 0.5
     with np.errstate(divide="ignore", invalid="ignore"):
-        ramp = np.clip(0.5 + np.where(kept, 0.5, -0.5) * d / scale, 0.0, 1.0)
-    ramp = np.where(np.isfinite(d) & (scale > 0), ramp, np.where(kept, 1.0, 0.0))
-    return np.where(kept, np.maximum(p, ramp), np.minimum(p, ramp))
+        ramp = np.clip(0.5 + np.where(inside, 0.5, -0.5) * dist / scale, 0.0, 1.0)
+    ramp = np.where(np.isfinite(dist) & (scale > 0), ramp, np.where(inside, 1.0, 0.0))
+    out[verts] = np.where(inside, np.maximum(q, ramp), np.minimum(q, ramp))
+    return out
 
 
 def _touches(points: np.ndarray, region) -> bool:

@@ -32,6 +32,8 @@ class Surface:
         :mod:`skinmixer.metrics`, not taken from here
     cut_loops : (model index, (k, 3) points) of every preserved cut loop the stitch joined
         (the placement check measures gaps between them)
+    presence : {model name: :class:`~.presence.PresenceBase`} the fusion computed, for the
+        report to reuse (empty from the preview)
     """
 
     positions: np.ndarray
@@ -44,6 +46,7 @@ class Surface:
     junction: Samples | None
     facts: dict = field(default_factory=dict)
     cut_loops: list = field(default_factory=list)
+    presence: dict = field(default_factory=dict)
 
     @property
     def junction_faces(self) -> np.ndarray:

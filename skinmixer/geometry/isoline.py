@@ -21,7 +21,10 @@ def _edges(F: np.ndarray) -> np.ndarray:
 def isoline_points(V: np.ndarray, F: np.ndarray, f: np.ndarray, level: float = 0.5) -> np.ndarray:
     """(k, 3) points where the linear interpolation of ``f`` (n,) along the edges of ``F``
     (m, 3) crosses ``level``, plus the vertices exactly at it."""
-    e = _edges(F)
+    # Only the faces with corners on both sides hold crossing edges (the same edges in the
+    # same order as over the whole mesh, at a fraction of the cost on a dense one).
+    fF = f[F]
+    e = _edges(F[(fF > level).any(axis=1) & (fF < level).any(axis=1)])
     a, b = f[e[:, 0]] - level, f[e[:, 1]] - level
     cross = a * b < 0
     t = a[cross] / (a[cross] - b[cross])
@@ -30,9 +33,15 @@ def isoline_points(V: np.ndarray, F: np.ndarray, f: np.ndarray, level: float = 0
     return np.vstack([pts, V[on]])
 
 
-def vertex_edge_length(V: np.ndarray, F: np.ndarray, edges: np.ndarray | None = None) -> np.ndarray:
+def vertex_edge_length(V: np.ndarray, F: np.ndarray, edges: np.ndarray | None = None,
+                       at: np.ndarray | None = None) -> np.ndarray:
     """(n,) mean length of the edges at each vertex of ``F`` (0 where none); ``edges``: the
-    unique edges of F when already known."""
+    unique edges of F when already known; ``at`` (k,): only these vertices are asked (the
+    others come out 0), and only the faces around them are read."""
+    if at is not None and edges is None:
+        mark = np.zeros(len(V), dtype=bool)
+        mark[at] = True
+        F = F[mark[F].any(axis=1)]
     e = _edges(F) if edges is None else edges
     length = np.linalg.norm(V[e[:, 0]] - V[e[:, 1]], axis=1)
     n = len(V)

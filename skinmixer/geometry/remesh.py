@@ -9,6 +9,10 @@ preserved faces stay verbatim. The sizing field grades from one side's edge leng
 the other's (the centaur's fox edges are ~9 cm, the humanoid's ~1 cm): a single target
 leaves slivers at the coarse side.
 
+A dense start (more than ``COARSEN_FACES`` faces: the isosurface of a dense input) is
+first brought near the target by :func:`~.coarsen.coarsen`'s batched collapses, so the
+one-edge-at-a-time passes work on a mesh of about the output's size (issue 17).
+
 Hand-written: libigl has no isotropic remesher (only decimation, which moves the border),
 and pymeshlab's keeps a border fixed but not a per-vertex target length.
 """
@@ -17,12 +21,15 @@ from __future__ import annotations
 
 import numpy as np
 
+from .coarsen import coarsen
 from .edges import edge_faces, face_edges
 from .normals import vertex_normals
-from .vec3 import cross3, norm3
+from .vec3 import NEXT, cross, cross3, length, norm3
 
 SPLIT = 1.4       # split edges longer than 1.4 x the local target
 COLLAPSE = 0.8    # collapse edges shorter than 0.8 x the local target
+COARSEN = 0.45    # batched collapses first (geometry.coarsen), of edges under 0.45 x the collapse length,
+COARSEN_FACES = 4000   # on a start of more faces than this
 
 
 def _split(V, F, fixed, target, boundary_edges, split):
@@ -75,32 +82,17 @@ def _collapse_position(V, ring, keep, gone, options, limit):
     """
     R = np.asarray(ring)
     P = V[R]                                              # (k, 3, 3)
-    before = _cross(P[:, 1] - P[:, 0], P[:, 2] - P[:, 0])
-    small = 1e-12 * np.maximum(_length(before), 1e-30)
-    limit = max(limit, float(_length(P - P[:, _NEXT]).max()))
+    before = cross(P[:, 1] - P[:, 0], P[:, 2] - P[:, 0])
+    small = 1e-12 * np.maximum(length(before), 1e-30)
+    limit = max(limit, float(length(P - P[:, NEXT]).max()))
     moved = ((R == keep) | (R == gone))[..., None]
     O = np.asarray(options, dtype=np.float64)             # (o, 3)
     Q = np.where(moved[None], O[:, None, None, :], P[None])   # (o, k, 3, 3)
-    after = _cross(Q[:, :, 1] - Q[:, :, 0], Q[:, :, 2] - Q[:, :, 0])
-    ok = ~(((before * after).sum(axis=-1) <= 0).any(axis=1) | (_length(after) < small).any(axis=1))
-    ok &= ~(_length(Q - Q[:, :, _NEXT]) > limit).any(axis=(1, 2))
+    after = cross(Q[:, :, 1] - Q[:, :, 0], Q[:, :, 2] - Q[:, :, 0])
+    ok = ~(((before * after).sum(axis=-1) <= 0).any(axis=1) | (length(after) < small).any(axis=1))
+    ok &= ~(length(Q - Q[:, :, NEXT]) > limit).any(axis=(1, 2))
     first = np.flatnonzero(ok)
     return options[int(first[0])] if len(first) else None
-
-
-_NEXT = np.array([1, 2, 0])      # each triangle corner's next: the corners of its edges
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """(..., 3) a x b, written out (np.cross's axis handling dominates on small arrays)."""
-    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
-                     a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
-                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
-
-
-def _length(x: np.ndarray) -> np.ndarray:
-    """(...) Euclidean length over the last axis, as np.linalg.norm computes it."""
-    return np.sqrt((x * x).sum(axis=-1))
 
 
 def _collapse(V, F, fixed, target, boundary_verts, forbidden, collapse, split):
@@ -267,6 +259,13 @@ def remesh(V: np.ndarray, F: np.ndarray, fixed: np.ndarray, target, project=None
     last = len(F)
     forbidden = forbidden or set()
     counts = {"split": 0, "collapse": 0, "flip": 0, "iterations": 0}
+    if collapse > 0 and len(F) > COARSEN_FACES:
+        # A dense start (the isosurface at the finest input's voxel) comes near the target
+        # in batches first; the passes below then refine a mesh of about the output's size.
+        # A small one is left to the passes alone: they take well under a second there,
+        # and their one-at-a-time order grades the junction a little more evenly (median
+        # edge over target 1.07 against 1.08-1.15 after batches on the arm swap).
+        V, F, counts["coarsen"] = coarsen(V, F, fixed, target, forbidden, COARSEN * collapse, split)
     for it in range(max_iterations):
         if it >= iterations and last < 0.01 * len(F):
             break                 # converged: fewer than 1 % of the faces still change

@@ -88,8 +88,8 @@ def far_field_error(model: Model, clip: Clip, src: Model, src_clip: Clip, source
         ok = sample
     times = clip.tracks[0].times if clip.tracks else np.array([0.0])
     t = times[:: max(1, len(times) // samples)]
-    A = poses(model, clip, t, vertices=vertices[ok])
-    B = poses(src, src_clip, t, vertices=source_vertices[ok])
+    A = poses(model, clip, t, vertices=vertices[ok], batched=True)
+    B = poses(src, src_clip, t, vertices=source_vertices[ok], batched=True)
     Go = global_transforms(model.skeleton, *local_poses(model.skeleton, clip, t))
     Gs = global_transforms(src.skeleton, *local_poses(src.skeleton, src_clip, t))
     k = first[ok]
@@ -139,31 +139,35 @@ def jitter_ratio(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: f
     return float(out / ref)
 
 
-def stretch_edges(model: Model) -> np.ndarray:
-    """(E, 2) the mesh's edges after welding, zero-length ones left out (for :func:`mesh_stretch`)."""
+def stretch_edges(model: Model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The edges :func:`mesh_stretch` measures, found once per model: the mesh's edges after
+    welding, zero-length ones left out, and on a dense mesh every k-th of them (in vertex
+    order, so spread over the whole mesh; a 99.5th percentile over 65k edges is as good an
+    estimate as over all). Returns the (k,) vertices they use, the (E, 2) edges in those
+    vertices' positions and their (E,) rest lengths."""
     from ..geometry.edges import edge_counts, weld_by_position
-    e = edge_counts(weld_by_position(model.mesh.positions)[model.mesh.triangles])[0]
-    rest = np.linalg.norm(model.mesh.positions[e[:, 0]] - model.mesh.positions[e[:, 1]], axis=1)
-    return e[rest > 1e-9 * max(rest.max(initial=0.0), 1e-300)]
+    p = model.mesh.positions
+    e = edge_counts(weld_by_position(p)[model.mesh.triangles])[0]
+    rest = np.linalg.norm(p[e[:, 0]] - p[e[:, 1]], axis=1)
+    keep = rest > 1e-9 * max(rest.max(initial=0.0), 1e-300)
+    e, rest = e[keep], rest[keep]
+    if len(e) > MAX_EDGES:
+        step = -(-len(e) // MAX_EDGES)
+        e, rest = e[::step], rest[::step]
+    verts, local = np.unique(e, return_inverse=True)
+    return verts, local.reshape(-1, 2), rest
 
 
-def mesh_stretch(model: Model, clip: Clip, samples: int = 8, edges: np.ndarray | None = None) -> float:
+def mesh_stretch(model: Model, clip: Clip, samples: int = 8, edges=None) -> float:
     """How far a clip stretches the skin (issue 15: boots turned into stilts): over
     ``samples`` sampled times, the 99.5th percentile of the edge lengths posed over their
     rest lengths, the largest of the frames. A clip that only moves its joints rigidly
     scores about 1. ``edges``: :func:`stretch_edges` of the model, when already known."""
-    e = stretch_edges(model) if edges is None else edges
-    if not len(e) or not clip.tracks:
+    verts, local, rest = stretch_edges(model) if edges is None else edges
+    if not len(rest) or not clip.tracks:
         return 1.0
-    if len(e) > MAX_EDGES:
-        # A dense mesh: every step-th edge (in vertex order, so spread over the whole
-        # mesh); a 99.5th percentile over 65k edges is as good an estimate as over all.
-        e = e[::-(-len(e) // MAX_EDGES)]
-    verts, local = np.unique(e, return_inverse=True)
-    local = local.reshape(-1, 2)
-    rest = np.linalg.norm(model.mesh.positions[e[:, 0]] - model.mesh.positions[e[:, 1]], axis=1)
     t0, t1 = clip.start, clip.end
-    P = poses(model, clip, np.linspace(t0, t1, samples) if t1 > t0 else [t0], vertices=verts)
+    P = poses(model, clip, np.linspace(t0, t1, samples) if t1 > t0 else [t0], vertices=verts, batched=True)
     ratio = np.linalg.norm(P[:, local[:, 0]] - P[:, local[:, 1]], axis=2) / rest
     return float(np.percentile(ratio, 99.5, axis=1).max())
 
@@ -358,13 +362,14 @@ def _foot_motion(skeleton, clip: Clip, times, foot: np.ndarray, diagonal: float,
 def foot_figures(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: float, cache: dict,
                  posed: dict | None = None) -> dict:
     """Contract 3's ``foot_slide`` (the completed feet's slide in contact over the driver's own
-    feet's in its source clip, diag / s; 0 without completed feet) and ``foot_below_ground``
+    feet's in its source clip, diag / s; 0 without completed feet), ``driver_foot_speed`` (that
+    figure of the driver's own feet, the speed its body moves over the ground) and ``foot_below_ground``
     (how far, over the diagonal, the lowest completed foot goes below the lowest rest height
     of the completed feet; 0 when it does not)."""
     completed = np.nonzero(~driven)[0]
     mine = completed_feet(plan, completed, cache)
     if not len(mine) or not clip.tracks:
-        return {"foot_slide": 0.0, "foot_below_ground": 0.0}
+        return {"foot_slide": 0.0, "foot_below_ground": 0.0, "driver_foot_speed": 0.0}
     times = clip.tracks[0].times
     slide, low = _foot_motion(model.skeleton, clip, times, mine, diagonal, posed)
     rest = global_transforms(model.skeleton, *local_poses(model.skeleton, None, [0.0]))[0, mine, 1, 3].min()
@@ -375,4 +380,5 @@ def foot_figures(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: f
         c = src.clip(clip_name)
         own = feet(src.skeleton, np.arange(src.skeleton.n_joints), src.clips)
         cache[key] = _foot_motion(src.skeleton, c, frame_times(c), own, diagonal)[0] if len(own) else 0.0
-    return {"foot_slide": slide - cache[key], "foot_below_ground": max(0.0, float(rest - low)) / diagonal}
+    return {"foot_slide": slide - cache[key], "foot_below_ground": max(0.0, float(rest - low)) / diagonal,
+            "driver_foot_speed": cache[key]}

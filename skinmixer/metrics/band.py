@@ -68,12 +68,13 @@ class Cut:
         return out
 
 
-def input_cut(plan, names: list[str]) -> Cut | None:
-    """The cut of the inputs ``names`` of a plan (None where there is none)."""
+def input_cut(plan, names: list[str], bases: dict | None = None) -> Cut | None:
+    """The cut of the inputs ``names`` of a plan (None where there is none); ``bases``: the
+    fusion's {name: :class:`~skinmixer.fusion.presence.PresenceBase`}, where known."""
     params = dataclasses.replace(plan.recipe.fusion, junction_width=0.0)
     pres, kept = [], []
     for n in names:
-        p = model_presence(plan.models[n], plan.geometry[n], None, params)
+        p = model_presence(plan.models[n], plan.geometry[n], None, params, (bases or {}).get(n))
         pres.append(p)
         side = np.where(p.decided >= 0, p.decided == 1, (p.face_presence() >= 0.5).all(axis=1))
         # A scrap cut off from its part (a hoof weighted to an IK joint the remove keeps) is
@@ -94,7 +95,7 @@ def input_cut(plan, names: list[str]) -> Cut | None:
             used = np.unique(p.tris)
             _, k = cKDTree(V[used]).query(here)
             pts.append(here)
-            scale.append(vertex_edge_length(V, p.tris)[used[k]])
+            scale.append(vertex_edge_length(V, p.tris, at=used[k])[used[k]])
     if not pts:
         return None
     return Cut(np.vstack(pts), np.concatenate(scale), kept)
@@ -113,11 +114,12 @@ def junction_reach(plan, names: list[str], cut: Cut, Q: np.ndarray) -> tuple[np.
 
 
 def seam_band(plan, model: Model, junction: np.ndarray, provenance: tuple[np.ndarray, np.ndarray],
-              names: list[str]) -> dict:
+              names: list[str], bases: dict | None = None) -> dict:
     """The band figures of the output ``model`` whose ``junction`` (F,) bool faces the
-    fusion made; ``provenance`` is :func:`~.mesh.face_provenance` over the inputs ``names``."""
+    fusion made; ``provenance`` is :func:`~.mesh.face_provenance` over the inputs ``names``;
+    ``bases`` as for :func:`input_cut`."""
     width = plan.recipe.fusion.junction_width
-    cut = input_cut(plan, names)
+    cut = input_cut(plan, names, bases)
     out = {"junction_width": width, "junction_band_edges": None, "kept_far_faces": 0, "kept_far_verbatim": 0}
     if cut is None:
         return out
@@ -137,7 +139,14 @@ def seam_band(plan, model: Model, junction: np.ndarray, provenance: tuple[np.nda
         for j, o in enumerate(names):
             if j != i and cut.kept[j].any():
                 om = plan.models[o].mesh
-                far &= native.fast_winding_number(om.positions, om.triangles[cut.kept[j]], corners.mean(axis=1)) < 0.5
+                T = om.triangles[cut.kept[j]]
+                # Outside the other's bounding box means outside its convex hull, where a
+                # surface's winding number stays under 1/2: only the points in the box are asked.
+                lo, hi = om.positions[T].reshape(-1, 3).min(axis=0), om.positions[T].reshape(-1, 3).max(axis=0)
+                c = corners.mean(axis=1)
+                ask = np.nonzero(far & ((c >= lo) & (c <= hi)).all(axis=1))[0]
+                if len(ask):
+                    far[ask] &= native.fast_winding_number(om.positions, T, c[ask]) < 0.5
         out["kept_far_faces"] += int(far.sum())
         out["kept_far_verbatim"] += int(np.isin(idx[far], face_source[face_model == i]).sum())
     return out

@@ -20,7 +20,7 @@ from scipy.spatial import cKDTree
 
 from ..geometry import native
 from ..model import Clip, Model, Skin
-from ..skinning import lbs, poses, skinning_matrices
+from ..skinning import lbs_many, poses, skinning_matrices
 
 NEAR_JUNCTION = 2.0   # faces this many junction edge lengths from the junction are not tested
 MAX_QUERY = 1500      # faces of a part tested per frame, at most
@@ -112,9 +112,9 @@ def frame_shares(model: Model, clip: Clip, parts: Parts, times: np.ndarray, G: n
         v = parts.vertices
         skin = Skin(model.skin.joints[v], model.skin.weights[v])
         M = skinning_matrices(model.skeleton, G)
-        P = np.stack([lbs(model.mesh.positions[v], skin, M[k]) for k in range(len(times))])
+        P = lbs_many(model.mesh.positions[v], skin, M)
     else:
-        P = poses(model, clip, times, vertices=parts.vertices)
+        P = poses(model, clip, times, vertices=parts.vertices, batched=True)
     out = np.zeros(len(times))
     for (a, b), rest in parts.inside.items():
         corners, area = parts.query[a]
