@@ -24,6 +24,12 @@ FAR_FIELD = 1e-5           # of the diagonal
 STRETCH_FLOOR = 1.1        # a clip's mesh_stretch above max(this, its source's + STRETCH_MARGIN)
 STRETCH_MARGIN = 0.05
 JUNCTION_RATIO = 10.0      # junction faces over the faces the inputs blend there
+# Issue 16's bounds on completed motion: feet that slide in contact by more than 0.1
+# diagonals per second and 20 % of the driver's own feet's ground speed, a foot more than
+# 0.5 % of the diagonal below its rest height, one part's area more than 1 % inside another.
+FOOT_SLIDE, FOOT_SLIDE_SHARE = 0.1, 0.2
+FOOT_BELOW = 0.005
+SELF_INTERSECTION = 0.01
 
 
 def _warn(code: str, message: str, **figures) -> dict:
@@ -141,7 +147,9 @@ def _lost(plan, surf, model: Model, fm: np.ndarray, fs: np.ndarray) -> list[dict
 def animation_warnings(animations: list[dict]) -> list[dict]:
     """``far_field``: clips whose own part does not move exactly as in its source;
     ``mesh_stretch``: clips that stretch the skin more than their source clip does (by more
-    than ``STRETCH_MARGIN``, and beyond ``STRETCH_FLOOR``): limbs pulled apart, stilts."""
+    than ``STRETCH_MARGIN``, and beyond ``STRETCH_FLOOR``): limbs pulled apart, stilts;
+    and issue 16's bounds, one warning each listing every clip over it: ``foot_slide``,
+    ``foot_below_ground``, ``self_intersection``."""
     out = [_warn("far_field", f"{a['name']}: the clip's own part deviates from its source by "
                  f"{a['far_field_error']:.2g} of the diagonal", clip=a["name"], far_field_error=a["far_field_error"])
            for a in animations if a["far_field_error"] > FAR_FIELD]
@@ -152,4 +160,27 @@ def animation_warnings(animations: list[dict]) -> list[dict]:
                              f"length (the source clip: {a['source_mesh_stretch']:.3g} x): a completed limb pulled "
                              "apart", clip=a["name"], mesh_stretch=a["mesh_stretch"],
                              source_mesh_stretch=a["source_mesh_stretch"]))
+    return out + motion_warnings(animations)
+
+
+def motion_warnings(animations: list[dict]) -> list[dict]:
+    """Issue 16's bounds over every clip, one warning per code with the clips over it and the
+    worst figure: completed feet that slide (or lag behind the body: the sign says which),
+    go below the ground, or parts that pass through each other."""
+    rules = [("foot_slide", lambda a: abs(a.get("foot_slide", 0.0)) > max(FOOT_SLIDE, FOOT_SLIDE_SHARE
+                                                                         * a.get("driver_foot_speed", 0.0)),
+              lambda a: abs(a.get("foot_slide", 0.0)),
+              "completed feet slide in contact (diag/s, beyond 0.1 and 20 % of the driver's ground speed)"),
+             ("foot_below_ground", lambda a: a.get("foot_below_ground", 0.0) > FOOT_BELOW,
+              lambda a: a.get("foot_below_ground", 0.0), "a completed foot goes below its rest height (of the diagonal)"),
+             ("self_intersection", lambda a: a.get("self_intersection", 0.0) > SELF_INTERSECTION,
+              lambda a: a.get("self_intersection", 0.0), "one part's area passes into another (share, beyond 1 %)")]
+    out = []
+    for code, over, figure, what in rules:
+        clips = [a for a in animations if over(a)]
+        if clips:
+            worst = max(clips, key=figure)
+            out.append(_warn(code, f"{len(clips)} of {len(animations)} clips: {what}; worst {worst['name']} "
+                             f"{figure(worst):.3g}", clips=[a["name"] for a in clips], worst_clip=worst["name"],
+                             worst=figure(worst)))
     return out

@@ -9,7 +9,7 @@ import pytest
 
 from conftest import ASSETS, REAL_MIXES, ROOT, asset, mixed, mixed_sample, mixed_still
 from skinmixer.cli import main
-from skinmixer.metrics.guards import animation_warnings, mesh_warnings
+from skinmixer.metrics.guards import animation_warnings, mesh_warnings, motion_warnings
 from skinmixer.metrics.mesh import junction_faces
 from skinmixer.pipeline import mix
 from skinmixer.report import animation_section, mesh_section
@@ -17,19 +17,31 @@ from skinmixer.report import animation_section, mesh_section
 SAMPLES = ROOT / "sample_assets"
 
 
+# Issue 16's bounds on completed motion, which most mixes do not meet yet: each is said (one
+# warning listing the clips), and kept apart from the warnings a clean mix never gives.
+MOTION = {"foot_slide", "foot_below_ground", "self_intersection"}
+
+
 def _codes(report):
     return sorted({w["code"] for w in report["warnings"]})
 
 
+def _clean(report):
+    """The mix's warnings but issue 16's, which must be exactly what its clips' figures say."""
+    motion = [w for w in report["warnings"] if w["code"] in MOTION]
+    assert motion == motion_warnings(report["animations"])
+    return [w for w in report["warnings"] if w["code"] not in MOTION]
+
+
 @pytest.mark.parametrize("name", ["centaur", "winged_humanoid"])
 def test_clean_sample_mixes_have_no_warnings(name):
-    assert mixed_sample(name).report["warnings"] == []
+    assert _clean(mixed_sample(name).report) == []
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(REAL_MIXES))
 def test_clean_real_mixes_have_no_warnings(name):
-    assert mixed(name).report["warnings"] == []
+    assert _clean(mixed(name).report) == []
 
 
 def test_an_oversized_junction_warns():
@@ -138,7 +150,7 @@ def test_a_far_field_error_is_said():
         if t.joint == k and t.path == "rotation":
             t.values = np.tile([0.0, 0.0, np.sin(0.5), np.cos(0.5)], (len(t.times), 1))
     warns = animation_warnings(animation_section(r.plan, r.surface, r.model))
-    assert [w["clip"] for w in warns] == ["human.wave"]
+    assert [w["clip"] for w in warns if w["code"] == "far_field"] == ["human.wave"]
 
 
 def test_mesh_stretch_warns_beyond_what_the_sources_stretch():
@@ -149,6 +161,26 @@ def test_mesh_stretch_warns_beyond_what_the_sources_stretch():
     assert [x["code"] for x in w] == ["mesh_stretch"] and w[0]["clip"] == "x.run"
     for a in mixed_sample("centaur").report["animations"]:
         assert 1.0 <= a["source_mesh_stretch"] and a["mesh_stretch"] <= max(1.1, a["source_mesh_stretch"] + 0.05)
+
+
+def test_motion_beyond_issue_16s_bounds_is_said_once_per_code():
+    """Feet that slide (either way) beyond 0.1 diag/s and a fifth of the driver's speed, a
+    foot under the ground, parts inside each other: one warning each, naming every clip over
+    the bound and the worst; within the bounds, nothing."""
+    ok = {"far_field_error": 0.0, "foot_slide": 0.05, "driver_foot_speed": 0.0, "foot_below_ground": 0.001,
+          "self_intersection": 0.005}
+    assert animation_warnings([dict(ok, name="a.idle")]) == []
+    fast = dict(ok, name="a.run", foot_slide=-0.3, driver_foot_speed=2.0)     # 15 % of a fast driver
+    assert animation_warnings([fast]) == []
+    clips = [dict(ok, name="a.walk", foot_slide=0.4), dict(fast, foot_slide=-0.9),
+             dict(ok, name="a.fall", foot_below_ground=0.02, self_intersection=0.06),
+             dict(ok, name="a.jump", self_intersection=0.03)]
+    w = {x["code"]: x for x in animation_warnings(clips)}
+    assert sorted(w) == sorted(MOTION)
+    assert w["foot_slide"]["clips"] == ["a.walk", "a.run"] and w["foot_slide"]["worst_clip"] == "a.run"
+    assert w["foot_slide"]["worst"] == pytest.approx(0.9)
+    assert w["foot_below_ground"]["clips"] == ["a.fall"]
+    assert w["self_intersection"]["clips"] == ["a.fall", "a.jump"] and "2 of 4 clips" in w["self_intersection"]["message"]
 
 
 def test_a_scale_mismatch_of_a_unit_factor_names_the_units():
