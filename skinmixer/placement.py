@@ -30,6 +30,7 @@ def apart_grafts(plan, surf: Surface) -> list[tuple[int, Contact]]:
         return []
     h = float(surf.facts.get("voxel", 0.0))
     body = contact_bodies(surf.positions, surf.triangles, h)
+    surf.bodies = (surf.positions.copy(), surf.triangles.copy(), h, body)   # for the report, if nothing changes
     names = list(surf.models)
     out = []
     for a in plan.recipe.actions:

@@ -48,8 +48,20 @@ def mesh_section(plan, surf, model: Model, provenance=None) -> dict:
     facts = {k: surf.facts[k] for k in FUSION_FACTS if k in surf.facts}
     inputs = {n: plan.models[n].mesh for n in surf.models}
     provenance = provenance if provenance is not None else _provenance(plan, surf, model)
-    return {**facts, **model_mesh_metrics(model, inputs, surf.facts["voxel"], plan.recipe.fusion, provenance),
+    return {**facts, **model_mesh_metrics(model, inputs, surf.facts["voxel"], plan.recipe.fusion, provenance,
+                                          _bodies(surf, model)),
             **seam_band(plan, model, junction_faces(model), provenance, list(surf.models), surf.presence)}
+
+
+def _bodies(surf, model: Model):
+    """The placement check's contact bodies where they were found on this very mesh."""
+    if surf.bodies is None:
+        return None
+    V, T, tol, body = surf.bodies
+    same = (V.shape == model.mesh.positions.shape and T.shape == model.mesh.triangles.shape
+            and tol == surf.facts["voxel"] and np.array_equal(T, model.mesh.triangles)
+            and np.array_equal(V, model.mesh.positions))
+    return body if same else None
 
 
 def animation_section(plan, surf, model: Model, provenance=None, cleared: dict | None = None) -> list[dict]:

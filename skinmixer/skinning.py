@@ -72,14 +72,56 @@ def tree_products(parents: np.ndarray, local: np.ndarray, mul, item_dims: int) -
     lead = (slice(None),) * (local.ndim - item_dims - 1)
     out = local.copy()
     for idx, par in _levels(np.asarray(parents, dtype=np.int64).tobytes()):
-        out[lead + (idx,)] = mul(out[lead + (par,)], local[lead + (idx,)])
+        if isinstance(idx, tuple):
+            _chain_products(out, local, idx, par, mul, lead, item_dims)
+        else:
+            out[lead + (idx,)] = mul(out[lead + (par,)], local[lead + (idx,)])
     return out
+
+
+CHAIN = 64      # a run of more single-joint levels than this is scanned in blocks
+
+
+def _chain_products(out, local, chain: tuple, par: int, mul, lead, item_dims: int) -> None:
+    """``out`` along a long chain of joints (each the only joint of its depth, each the
+    parent of the next, ``par`` the first one's parent), in about 3 sqrt(n) vectorized
+    products instead of n: the chain is cut into blocks of ``CHAIN``, every block's running
+    products are formed side by side, then the blocks' totals are chained, then applied
+    (a 3,000-joint chain: 3,000 products of a few frames each took most of a mix)."""
+    idx = np.array(chain)
+    n = len(idx)
+    nb = -(-n // CHAIN)
+    pad = nb * CHAIN - n
+    ax = local.ndim - item_dims - 1
+    x = np.take(local, idx, axis=ax)
+    if pad:
+        eye = np.take(local, idx[-1:], axis=ax) * 0      # identity of this product, shaped
+        eye[...] = _identity(x.shape[-item_dims:])
+        x = np.concatenate([x] + [eye] * pad, axis=ax)
+    shape = x.shape[:ax] + (nb, CHAIN) + x.shape[ax + 1:]
+    x = x.reshape(shape)
+    sel = (slice(None),) * ax
+    for k in range(1, CHAIN):          # running products inside every block at once
+        x[sel + (slice(None), k)] = mul(x[sel + (slice(None), k - 1)], x[sel + (slice(None), k)])
+    carry = out[lead + (par,)]
+    for b in range(nb):                # each block starts from the end of the one before
+        block = mul(np.expand_dims(carry, ax), x[sel + (b,)])
+        x[sel + (b,)] = block
+        carry = block[sel + (CHAIN - 1,)]
+    x = x.reshape(x.shape[:ax] + (nb * CHAIN,) + x.shape[ax + 2:])
+    out[lead + (idx,)] = np.take(x, np.arange(n), axis=ax)
+
+
+def _identity(item: tuple) -> np.ndarray:
+    """The identity of :func:`tree_products`' factors: (4, 4) matrices or (4,) quaternions."""
+    return np.eye(item[0]) if len(item) == 2 else np.array([0.0, 0.0, 0.0, 1.0])
 
 
 @functools.lru_cache(maxsize=64)
 def _levels(parents_bytes: bytes) -> list:
     """(joints, their parents) at each depth below the roots, for :func:`tree_products`; a
-    level of one joint as plain ints (a view, not a copy, on a long chain)."""
+    level of one joint as plain ints (a view, not a copy, on a long chain), and a run of
+    more than ``CHAIN`` such levels, each the parent of the next, as ((joints...), parent)."""
     parents = np.frombuffer(parents_bytes, dtype=np.int64)
     depth = np.zeros(len(parents), dtype=np.int64)
     for j, p in enumerate(parents.tolist()):
@@ -89,7 +131,22 @@ def _levels(parents_bytes: bytes) -> list:
     out = []
     for idx in np.split(order, np.cumsum(np.bincount(depth))[:-1])[1:]:
         out.append((int(idx[0]), int(parents[idx[0]])) if len(idx) == 1 else (idx, parents[idx]))
-    return out
+    merged, run = [], []
+    for level in out + [None]:
+        if level is not None and isinstance(level[0], int) and (not run or level[1] == run[-1][0]):
+            run.append(level)
+            continue
+        if len(run) > CHAIN:
+            merged.append((tuple(j for j, _ in run), run[0][1]))
+        else:
+            merged += run
+        run = []
+        if level is not None:
+            if isinstance(level[0], int):
+                run = [level]
+            else:
+                merged.append(level)
+    return merged
 
 
 def skinning_matrices(skeleton: Skeleton, G: np.ndarray) -> np.ndarray:

@@ -103,3 +103,24 @@ def test_batched_poses_match_one_pose_at_a_time():
     M = np.stack([trs_to_matrix([j, 0, 0], [0, 0, 0, 1], [1, 1, 1]) for j in range(2)])
     p = np.array([[1.0, 2.0, 3.0]])
     assert np.allclose(lbs_many(p, skin, M[None])[0], lbs(p, skin, M), atol=1e-15)
+
+
+@pytest.mark.parametrize("n", [65, 200, 3000])
+def test_long_chains_are_scanned_in_blocks_with_the_same_products(n):
+    """A run of single-joint levels longer than CHAIN (a 3,000-joint rig) is multiplied in
+    blocks: the same global matrices and quaternions as one product per joint, to rounding,
+    with a branch below the chain and one beside it."""
+    from skinmixer.skinning import CHAIN, _levels, tree_products
+    from skinmixer.transforms import quat_mul, quat_normalize
+    rng = np.random.default_rng(n)
+    parents = np.concatenate([[-1, 0], np.arange(1, n), [n, 0]]).astype(np.int64)
+    J = len(parents)
+    assert n <= CHAIN or any(isinstance(i, tuple) for i, _ in _levels(parents.tobytes()))
+    q = quat_normalize(rng.normal(size=(3, J, 4)))
+    M = trs_to_matrix(rng.normal(size=(3, J, 3)) * 0.01, q, np.ones((3, J, 3)))
+    for local, mul, dims in ((q, quat_mul, 1), (M, np.matmul, 2)):
+        naive = local.copy()
+        for j in range(J):
+            if parents[j] >= 0:
+                naive[:, j] = mul(naive[:, parents[j]], local[:, j])
+        assert np.abs(tree_products(parents, local, mul, dims) - naive).max() < 1e-12

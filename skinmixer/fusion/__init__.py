@@ -81,13 +81,25 @@ def fuse(plan, progress=None, params: FusionParams | None = None) -> Surface:
     remesh_junction(out, MV, MF, h, params, progress)
     split_seam(out)
     lap("remesh")
-    out.junction = sample(fields, out.positions)
+    out.junction = _birth(fields, out)
     lap("birth")
     timings["total"] = time.perf_counter() - t0
     out.facts.update({"voxel": h, "voxel_nominal": nominal, "grid": list(dims), "fuzzy_faces": fuzzy,
                       "timings_s": {k: round(v, 4) for k, v in timings.items()}})
     out.presence = dict(zip(names, bases))
     return out
+
+
+def _birth(fields, out: Surface) -> Samples:
+    """The birth records (:class:`~.field.Samples`) of the junction's own vertices, the only
+    ones the transfer blends (a preserved vertex, seam copies included, keeps its source's
+    values): sampled there alone, the rest left empty (no source face)."""
+    M, V = len(fields), len(out.positions)
+    new = np.nonzero(out.vertex_model < 0)[0]
+    s = sample(fields, out.positions[new])
+    full = Samples(np.full((M, V), np.inf), np.zeros((M, V)), -np.ones((M, V), dtype=np.int64), np.zeros((M, V, 3)))
+    full.dist[:, new], full.pres[:, new], full.face[:, new], full.bary[:, new] = s.dist, s.pres, s.face, s.bary
+    return full
 
 
 def _whole_pieces(names, models, pres, h, params, timings, t0, bases) -> Surface:

@@ -100,9 +100,12 @@ def _replace_junction(s: Surface, RV, RF, local, used, n_pres: int, params: Fusi
     T = np.vstack([s.triangles[~junction], newF])
     s.face_model = np.concatenate([s.face_model[~junction], np.full(len(newF), -1)])
     s.face_source = np.concatenate([s.face_source[~junction], np.full(len(newF), -1)])
-    # Drop vertices no face uses any more (collapsed junction vertices).
-    used_v, T = np.unique(T, return_inverse=True)
-    s.triangles = T.reshape(-1, 3)
+    # Drop vertices no face uses any more (collapsed junction vertices), keeping the others
+    # in order (np.unique's numbering, without its sort of every corner).
+    mark = np.zeros(len(positions), dtype=bool)
+    mark[T] = True
+    used_v = np.nonzero(mark)[0]
+    s.triangles = (np.cumsum(mark) - 1)[T]
     vm = np.concatenate([s.vertex_model, np.full(n_new, -1)])
     vs = np.concatenate([s.vertex_source, np.full(n_new, -1)])
     s.positions, s.vertex_model, s.vertex_source = positions[used_v], vm[used_v], vs[used_v]

@@ -34,6 +34,9 @@ class Surface:
         (the placement check measures gaps between them)
     presence : {model name: :class:`~.presence.PresenceBase`} the fusion computed, for the
         report to reuse (empty from the preview)
+    bodies : (positions, triangles, tol, (F,) labels) of the placement check's
+        :func:`~skinmixer.geometry.components.contact_bodies`, for the report to reuse
+        on the same mesh, or None
     """
 
     positions: np.ndarray
@@ -47,6 +50,7 @@ class Surface:
     facts: dict = field(default_factory=dict)
     cut_loops: list = field(default_factory=list)
     presence: dict = field(default_factory=dict)
+    bodies: tuple | None = None
 
     @property
     def junction_faces(self) -> np.ndarray:

@@ -25,6 +25,24 @@ def unfold(V: np.ndarray, F: np.ndarray, free: np.ndarray, max_dihedral: float =
     -------
     (n, 3) positions.
     """
+    # Only the faces near the free vertices can take part (issue 17: the whole mesh is
+    # passed, the junction is a small part of it): every face across an edge from a face
+    # at a free vertex has its corners in the box of those faces' corners. The same faces,
+    # in the same order, so the same result.
+    touch = free[F].any(axis=1)
+    if not touch.any():
+        return np.array(V, dtype=np.float64, copy=True)
+    corners = V[F[touch]].reshape(-1, 3)
+    inbox = ((V >= corners.min(axis=0)) & (V <= corners.max(axis=0))).all(axis=1)
+    near = inbox[F].any(axis=1)
+    if not near.all():
+        used = np.zeros(len(V), dtype=bool)
+        used[F[near]] = True
+        verts = np.nonzero(used)[0]
+        local = np.cumsum(used) - 1
+        out = np.array(V, dtype=np.float64, copy=True)
+        out[verts] = unfold(V[verts], local[F[near]], free[verts], max_dihedral, iterations)
+        return out
     V = V.copy()
     fa, fb = face_pairs(V, F)
     touches = free[F[fa]].any(axis=1) | free[F[fb]].any(axis=1)

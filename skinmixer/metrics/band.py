@@ -106,10 +106,18 @@ def junction_reach(plan, names: list[str], cut: Cut, Q: np.ndarray) -> tuple[np.
     whether each lies on an input's surface (within half that length)."""
     r, length = cut.edges_away(Q)
     on = np.zeros(len(Q), dtype=bool)
+    if not len(Q):
+        return r, on
+    # Only faces within reach of the points' box can be within half an edge of one of them.
+    reach = 0.5 * float(length.max())
+    lo, hi = Q.min(axis=0) - reach, Q.max(axis=0) + reach
     for n in names:
         m = plan.models[n].mesh
-        d2, _, _ = native.point_mesh_squared_distance(Q, m.positions, m.triangles)
-        on |= np.sqrt(d2) <= 0.5 * length
+        c = m.positions[m.triangles]
+        T = m.triangles[((c.max(axis=1) >= lo) & (c.min(axis=1) <= hi)).all(axis=1)]
+        if len(T):
+            d2, _, _ = native.point_mesh_squared_distance(Q, m.positions, T)
+            on |= np.sqrt(d2) <= 0.5 * length
     return r, on
 
 

@@ -170,17 +170,19 @@ def motion_warnings(animations: list[dict]) -> list[dict]:
     rules = [("foot_slide", lambda a: abs(a.get("foot_slide", 0.0)) > max(FOOT_SLIDE, FOOT_SLIDE_SHARE
                                                                          * a.get("driver_foot_speed", 0.0)),
               lambda a: abs(a.get("foot_slide", 0.0)),
-              "completed feet slide in contact (diag/s, beyond 0.1 and 20 % of the driver's ground speed)"),
+              "completed feet slide in contact by more than 0.1 diag/s and 20 % of the driver's ground speed", "diag/s"),
              ("foot_below_ground", lambda a: a.get("foot_below_ground", 0.0) > FOOT_BELOW,
-              lambda a: a.get("foot_below_ground", 0.0), "a completed foot goes below its rest height (of the diagonal)"),
+              lambda a: a.get("foot_below_ground", 0.0),
+              "a completed foot goes more than 0.5 % of the diagonal below its rest height", "of the diagonal"),
              ("self_intersection", lambda a: a.get("self_intersection", 0.0) > SELF_INTERSECTION,
-              lambda a: a.get("self_intersection", 0.0), "one part's area passes into another (share, beyond 1 %)")]
+              lambda a: a.get("self_intersection", 0.0), "over 1 % of a part's area passes into another part",
+              "of its area")]
     out = []
-    for code, over, figure, what in rules:
+    for code, over, figure, what, unit in rules:
         clips = [a for a in animations if over(a)]
         if clips:
             worst = max(clips, key=figure)
-            out.append(_warn(code, f"{len(clips)} of {len(animations)} clips: {what}; worst {worst['name']} "
-                             f"{figure(worst):.3g}", clips=[a["name"] for a in clips], worst_clip=worst["name"],
-                             worst=figure(worst)))
+            out.append(_warn(code, f"{len(clips)} of {len(animations)} clips: {what} (worst: {worst['name']}, "
+                             f"{figure(worst):.3g} {unit})", clips=[a["name"] for a in clips],
+                             worst_clip=worst["name"], worst=figure(worst)))
     return out

@@ -138,10 +138,11 @@ def _consecutive_pairs(T: np.ndarray, idx: np.ndarray) -> int:
 
 
 def mesh_metrics(V: np.ndarray, T: np.ndarray, junction: np.ndarray, inputs: list[Mesh], names: list[str],
-                 h: float, params: FusionParams = FusionParams(), provenance=None) -> dict:
+                 h: float, params: FusionParams = FusionParams(), provenance=None, bodies=None) -> dict:
     """The ``mesh`` section of contract 3 for the mesh (V (n, 3), T (m, 3)) whose ``junction``
     (m,) bool faces the fusion made, mixed from ``inputs`` (one Mesh per model ``names``) at
-    voxel ``h``; ``provenance`` is :func:`face_provenance` of it when already known."""
+    voxel ``h``; ``provenance`` is :func:`face_provenance` of it and ``bodies`` (m,) its
+    :func:`~skinmixer.geometry.components.contact_bodies` at ``h``, when already known."""
     canon = weld_by_position(V)
     Tw = canon[T]
     edges, counts = edge_counts(Tw)
@@ -156,7 +157,7 @@ def mesh_metrics(V: np.ndarray, T: np.ndarray, junction: np.ndarray, inputs: lis
     jcomp = comp[junction]
     main = int(np.bincount(jcomp).argmax()) if len(jcomp) else int(np.bincount(comp).argmax()) if len(comp) else 0
     # Bodies: pieces that touch (within a voxel) count as one, as a segmented input's do.
-    body = contact_bodies(V, T, h)
+    body = contact_bodies(V, T, h) if bodies is None else bodies
     main_body = int(np.bincount(body[junction] if junction.any() else body).argmax()) if len(body) else 0
 
     def joined(label, which):
@@ -179,7 +180,7 @@ def mesh_metrics(V: np.ndarray, T: np.ndarray, junction: np.ndarray, inputs: lis
 
 
 def model_mesh_metrics(model: Model, inputs: dict[str, Mesh], h: float, params: FusionParams = FusionParams(),
-                       provenance=None) -> dict:
+                       provenance=None, bodies=None) -> dict:
     """:func:`mesh_metrics` of an output model (as written, or read back from its glb)."""
     return mesh_metrics(model.mesh.positions, model.mesh.triangles, junction_faces(model), list(inputs.values()),
-                        list(inputs), h, params, provenance)
+                        list(inputs), h, params, provenance, bodies)
