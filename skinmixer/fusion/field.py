@@ -81,8 +81,16 @@ def sample(fields: list[ModelField], Q: np.ndarray, band: float | None = None) -
             S, I, C, _ = native.signed_distance(Q, f.V, f.F, native.SIGNED_DISTANCE_TYPE_FAST_WINDING_NUMBER)
             near = np.ones(n, dtype=bool)
         else:
-            S, I, C, _ = native.signed_distance(Q, f.V, f.F, native.SIGNED_DISTANCE_TYPE_FAST_WINDING_NUMBER,
-                                             lower_bound=-band, upper_bound=band)
+            # Only the points of blocks that come within the band are asked: a block whose
+            # centre is farther than the band plus its half-diagonal holds no point within
+            # the band (those would come back unmatched anyway).
+            ask = _within(Q, f.V, f.F, band)
+            S = np.full(n, np.nan)
+            I = -np.ones(n, dtype=np.int64)
+            C = np.zeros((n, 3))
+            if len(ask):
+                S[ask], I[ask], C[ask], _ = native.signed_distance(
+                    Q[ask], f.V, f.F, native.SIGNED_DISTANCE_TYPE_FAST_WINDING_NUMBER, lower_bound=-band, upper_bound=band)
             near = np.isfinite(S) & (I >= 0) & (I < len(f.F))
         if near.any():
             tri = f.F[I[near]]
@@ -99,6 +107,23 @@ def sample(fields: list[ModelField], Q: np.ndarray, band: float | None = None) -
             _, k = cKDTree(f.V[used]).query(Q[far], workers=-1)
             pres[i, far] = f.presence[used[k]]
     return Samples(dist, pres, face, bary)
+
+
+def _within(Q: np.ndarray, V: np.ndarray, F: np.ndarray, band: float, side: float = 0.5) -> np.ndarray:
+    """(k,) indices of the points Q (n, 3) whose block (cubes of ``side`` x ``band``) comes
+    within ``band`` of the mesh (V, F): the centre's unsigned distance, bounded, at most the
+    band plus the block's half-diagonal. Every point within the band is among them."""
+    s = side * band
+    key = np.floor((Q - Q.min(axis=0)) / s).astype(np.int64)
+    dims = key.max(axis=0) + 1
+    flat = (key[:, 0] * dims[1] + key[:, 1]) * dims[2] + key[:, 2]
+    blocks, inverse = np.unique(flat, return_inverse=True)
+    ijk = np.stack([blocks // (dims[1] * dims[2]), (blocks // dims[2]) % dims[1], blocks % dims[2]], axis=1)
+    centres = Q.min(axis=0) + (ijk + 0.5) * s
+    reach = band + 0.5 * s * np.sqrt(3.0)
+    d = native.signed_distance(centres, V, F, native.SIGNED_DISTANCE_TYPE_UNSIGNED,
+                               lower_bound=-reach, upper_bound=reach)[0]
+    return np.nonzero(np.isfinite(d)[inverse.reshape(-1)])[0]
 
 
 def blend(s: Samples, union: np.ndarray, reach: float = np.inf, linked: np.ndarray | None = None) -> np.ndarray:

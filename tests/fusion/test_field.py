@@ -23,6 +23,24 @@ def test_sign_and_presence():
     assert band.dist[0, 1] == 0.3 and band.dist[0, 0] == -0.3 and abs(band.dist[0, 2] - s.dist[0, 2]) < 1e-12
 
 
+def test_banded_samples_ask_only_blocks_near_the_surface_with_the_same_values():
+    """The band's block screen: every grid point within the band is asked, the far blocks
+    are not, and the banded samples are those of asking every point."""
+    from skinmixer.fusion.field import _within
+    from skinmixer.geometry import native
+    V, F = _sphere()
+    pts, _, _ = grid(-np.ones(3) * 2.0, np.ones(3) * 2.0, 0.05)
+    band = 0.2
+    ask = _within(pts, V, F, band)
+    S = native.signed_distance(pts, V, F, native.SIGNED_DISTANCE_TYPE_FAST_WINDING_NUMBER,
+                               lower_bound=-band, upper_bound=band)[0]
+    assert np.isin(np.nonzero(np.isfinite(S))[0], ask).all() and len(ask) < 0.5 * len(pts)
+    f = ModelField("a", V, F, np.clip(V[:, 0] + 0.5, 0, 1), np.arange(len(F)))
+    a = sample([f], pts, band=band)
+    assert np.array_equal(a.dist[0][np.isfinite(S)], S[np.isfinite(S)])
+    assert set(np.unique(a.dist[0][~np.isfinite(S)])) == {-band, band}
+
+
 def test_open_mesh_sign_closes_the_hole():
     V, F = _sphere()
     keep = ~(V[F][:, :, 2] > 0.8).all(axis=1)        # cut a cap off: an open mesh
