@@ -74,21 +74,15 @@ def animation_section(plan, surf, model: Model, provenance=None, cleared: dict |
     stretch_cache: dict = {}
     frozen_cache: dict = {}
     motion_cache: dict = {}
+    copied: dict = {}
     out_edges = stretch_edges(model)
     parts = intersection_parts(model, fm) if model.clips else None
     for clip in model.clips:
         src_name, clip_name = clip.name.split(".", 1)
         src = plan.models[src_name]
-        mi = names.index(src_name)
-        # Output vertices copied verbatim from the clip's model, and their source vertices.
-        faces = np.nonzero(fm == mi)[0]
-        verts, first = np.unique(model.mesh.triangles[faces].ravel(), return_index=True)
-        src_verts = src.mesh.triangles[fs[faces]].ravel()[first]
-        # A vertex whose artist weights reach a joint the mix removed (kept beside the seam
-        # band) had that weight remapped: it cannot move as in its source, and is left out.
-        sw, sj = src.skin.weights[src_verts], src.skin.joints[src_verts]
-        whole = ((sw <= 0) | plan.kept[src_name][sj]).all(axis=1)
-        verts, src_verts = verts[whole], src_verts[whole]
+        if src_name not in copied:
+            copied[src_name] = _copied_vertices(plan, model, src_name, names.index(src_name), fm, fs)
+        verts, src_verts = copied[src_name]
         source_joint = -np.ones(plan.skeleton.n_joints, dtype=np.int64)
         index = {n: j for j, n in enumerate(src.skeleton.names)}
         for k, origins in enumerate(plan.origins):
@@ -112,6 +106,20 @@ def animation_section(plan, surf, model: Model, provenance=None, cleared: dict |
                     "frozen_fraction": frozen_fraction(model, clip, np.nonzero(~driven)[0], posed=posed),
                     "source_frozen_fraction": source_frozen_fraction(plan, np.nonzero(~driven)[0], frozen_cache)})
     return out
+
+
+def _copied_vertices(plan, model: Model, name: str, mi: int, fm: np.ndarray, fs: np.ndarray):
+    """(k,) output vertices copied verbatim from model ``name`` (index ``mi``) and (k,) their
+    source vertices, once per model (every clip of that model asks)."""
+    src = plan.models[name]
+    faces = np.nonzero(fm == mi)[0]
+    verts, first = np.unique(model.mesh.triangles[faces].ravel(), return_index=True)
+    src_verts = src.mesh.triangles[fs[faces]].ravel()[first]
+    # A vertex whose artist weights reach a joint the mix removed (kept beside the seam
+    # band) had that weight remapped: it cannot move as in its source, and is left out.
+    sw, sj = src.skin.weights[src_verts], src.skin.joints[src_verts]
+    whole = ((sw <= 0) | plan.kept[name][sj]).all(axis=1)
+    return verts[whole], src_verts[whole]
 
 
 def _source_stretch(plan, names: list[str], src_name: str, clip_name: str, cache: dict) -> float:

@@ -6,6 +6,10 @@ components, the faces across an edge) are asked after :func:`weld_by_position`.
 
 from __future__ import annotations
 
+import collections
+import hashlib
+import threading
+
 import numpy as np
 
 
@@ -39,11 +43,29 @@ def edge_counts(F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def weld_by_position(V: np.ndarray) -> np.ndarray:
     """(V,) int64 canonical index per vertex: vertices with identical positions share the
-    index of the first of them."""
+    index of the first of them.
+
+    Remembered by content for the last few meshes (issue 17: the fusion, the transfer and
+    the report each weld the same dense meshes; the digest costs a tenth of the weld)."""
     V = np.ascontiguousarray(V, dtype=np.float64) + 0.0          # -0.0 and 0.0 are one position
+    key = (V.shape, hashlib.blake2b(V.data, digest_size=16).digest())
+    with _WELD_LOCK:
+        hit = _WELDS.get(key)
+        if hit is not None:
+            _WELDS.move_to_end(key)
+            return hit.copy()
     rows = V.view(np.dtype((np.void, V.dtype.itemsize * V.shape[1]))).ravel() if V.ndim == 2 and len(V) else V
     _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
-    return first[inverse.reshape(-1)].astype(np.int64)
+    out = first[inverse.reshape(-1)].astype(np.int64)
+    with _WELD_LOCK:
+        _WELDS[key] = out.copy()
+        while len(_WELDS) > 8:
+            _WELDS.popitem(last=False)
+    return out
+
+
+_WELDS: collections.OrderedDict = collections.OrderedDict()
+_WELD_LOCK = threading.Lock()
 
 
 def face_pairs(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

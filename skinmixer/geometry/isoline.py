@@ -29,7 +29,7 @@ def isoline_points(V: np.ndarray, F: np.ndarray, f: np.ndarray, level: float = 0
     cross = a * b < 0
     t = a[cross] / (a[cross] - b[cross])
     pts = V[e[cross, 0]] + t[:, None] * (V[e[cross, 1]] - V[e[cross, 0]])
-    on = np.unique(F)[f[np.unique(F)] == level]
+    on = np.unique(F[f[F] == level])
     return np.vstack([pts, V[on]])
 
 

@@ -34,20 +34,50 @@ def _face_keys(V: np.ndarray, F: np.ndarray) -> np.ndarray:
 
 def face_provenance(V: np.ndarray, F: np.ndarray, inputs: list[Mesh]) -> tuple[np.ndarray, np.ndarray]:
     """(F,) input index and (F,) source face of every face of (V, F) equal to an input face
-    corner for corner (in float32), -1 where none is: the verbatim preserved faces."""
+    corner for corner (in float32), -1 where none is: the verbatim preserved faces (of
+    identical input faces, the first).
+
+    Faces are matched by a 64-bit hash of their key, sorted as integers (a sort of 36-byte
+    keys compares them byte by byte: 1.7 s at 900k faces), and every match is confirmed on
+    the whole key; where an output face's hash leads to another key (a collision, never
+    seen), the input is searched on the whole keys as before."""
     keys = _face_keys(V, F)
+    hashes = _hash(keys)
     model = -np.ones(len(F), dtype=np.int64)
     source = -np.ones(len(F), dtype=np.int64)
     for i, m in enumerate(inputs):
         if not m.n_faces or not len(F):
             continue
         k = _face_keys(m.positions, m.triangles)
-        order = np.argsort(k, kind="stable")
-        pos = np.minimum(np.searchsorted(k[order], keys), len(k) - 1)
-        hit = (k[order][pos] == keys) & (model < 0)
+        kh = _hash(k)
+        order = np.argsort(kh, kind="stable")
+        sh = kh[order]
+        pos = np.minimum(np.searchsorted(sh, hashes), len(k) - 1)
+        same_hash = sh[pos] == hashes
+        match = same_hash & (k[order][pos] == keys)
+        if (same_hash & ~match).any():
+            # A face whose hash's first input face is another key: the exact search.
+            exact = np.argsort(k, kind="stable")
+            epos = np.minimum(np.searchsorted(k[exact], keys), len(k) - 1)
+            hit = (k[exact][epos] == keys) & (model < 0)
+            model[hit] = i
+            source[hit] = exact[epos[hit]]
+            continue
+        hit = match & (model < 0)
         model[hit] = i
         source[hit] = order[pos[hit]]
     return model, source
+
+
+def _hash(keys: np.ndarray) -> np.ndarray:
+    """(n,) uint64 hash of 36-byte face keys (their nine 32-bit words, mixed)."""
+    w = np.ascontiguousarray(keys).view(np.uint32).reshape(len(keys), 9).astype(np.uint64)
+    h = np.full(len(keys), np.uint64(0xCBF29CE484222325))
+    with np.errstate(over="ignore"):
+        for j in range(9):
+            h = (h ^ w[:, j]) * np.uint64(0x100000001B3)
+            h ^= h >> np.uint64(29)
+    return h
 
 
 def _edge_keys(P: np.ndarray, edges: np.ndarray) -> np.ndarray:

@@ -43,3 +43,16 @@ def test_mean_edge_length_of_unit_quads():
     V, F = quad_grid(3)
     assert mean_edge_length(V, F) == np.mean([1, 1, np.sqrt(2)])
     assert mean_edge_length(V, F[:0]) == 0.0
+
+
+def test_weld_is_remembered_by_content_and_never_shared():
+    """A second weld of the same positions comes from memory, as a copy the caller may
+    change; other positions (even the same array changed in place) are welded anew."""
+    V, F = two_quads_with_uv_seam()
+    a = weld_by_position(V)
+    a[:] = -7
+    b = weld_by_position(V.copy())
+    assert (b >= 0).all() and np.array_equal(b, weld_by_position(V))
+    assert b[3] == 3
+    V[3] = V[0]                                   # the same array, changed in place
+    assert weld_by_position(V)[3] == 0

@@ -85,6 +85,22 @@ def test_provenance_finds_each_face_of_its_input():
     assert fm.tolist() == [0, 1, -1] and fs.tolist() == [0, 0, -1]    # corner order counts
 
 
+def test_provenance_by_hash_equals_the_exact_search_even_when_hashes_collide(centaur, monkeypatch):
+    """Faces matched by their 64-bit hash, every match confirmed on the whole key: the same
+    input and first identical source face as the exact search, which is also what a hash
+    shared by every face falls back to."""
+    import skinmixer.metrics.mesh as mm
+    r, inputs, _ = centaur
+    V, T = r.model.mesh.positions, r.model.mesh.triangles
+    meshes = list(inputs.values())
+    dup = dataclasses.replace(meshes[0], triangles=np.vstack([meshes[0].triangles, meshes[0].triangles[:5]]))
+    fast = face_provenance(V, T, [dup] + meshes[1:])
+    monkeypatch.setattr(mm, "_hash", lambda keys: np.zeros(len(keys), dtype=np.uint64))
+    exact = face_provenance(V, T, [dup] + meshes[1:])
+    assert np.array_equal(fast[0], exact[0]) and np.array_equal(fast[1], exact[1])
+    assert (fast[0] >= 0).sum() == (~junction_faces(r.model)).sum() and fast[1][fast[0] == 0].max() < len(meshes[0].triangles)
+
+
 def test_quads_are_consecutive_pairs(centaur):
     r, inputs, h = centaur
     m = model_mesh_metrics(r.model, inputs, h)
