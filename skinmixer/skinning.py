@@ -72,43 +72,51 @@ def tree_products(parents: np.ndarray, local: np.ndarray, mul, item_dims: int) -
     lead = (slice(None),) * (local.ndim - item_dims - 1)
     out = local.copy()
     for idx, par in _levels(np.asarray(parents, dtype=np.int64).tobytes()):
-        if isinstance(idx, tuple):
+        if isinstance(idx, tuple) and item_dims == 1:
             _chain_products(out, local, idx, par, mul, lead, item_dims)
+        elif isinstance(idx, tuple):
+            # Matrices: np.matmul's cost is per 4 x 4 product, not per call, so blocks (which
+            # multiply twice) do not pay; one level at a time, as for short runs.
+            for j in idx:
+                out[lead + (j,)] = mul(out[lead + (par,)], local[lead + (j,)])
+                par = j
         else:
             out[lead + (idx,)] = mul(out[lead + (par,)], local[lead + (idx,)])
     return out
 
 
-CHAIN = 64      # a run of more single-joint levels than this is scanned in blocks
+CHAIN = 64      # a run of more single-joint levels than this is scanned in blocks (quaternions)
 
 
 def _chain_products(out, local, chain: tuple, par: int, mul, lead, item_dims: int) -> None:
     """``out`` along a long chain of joints (each the only joint of its depth, each the
-    parent of the next, ``par`` the first one's parent), in about 3 sqrt(n) vectorized
-    products instead of n: the chain is cut into blocks of ``CHAIN``, every block's running
-    products are formed side by side, then the blocks' totals are chained, then applied
-    (a 3,000-joint chain: 3,000 products of a few frames each took most of a mix)."""
+    parent of the next, ``par`` the first one's parent), in about 2 sqrt(n) vectorized
+    products instead of n: the chain is cut into blocks of ``CHAIN``; the running products
+    inside every block are formed side by side, the blocks' totals chained, and each block
+    then put after the product of all before it (a 3,000-joint chain: 3,000 products of a
+    few frames each took most of a mix)."""
     idx = np.array(chain)
     n = len(idx)
     nb = -(-n // CHAIN)
-    pad = nb * CHAIN - n
     ax = local.ndim - item_dims - 1
     x = np.take(local, idx, axis=ax)
+    pad = nb * CHAIN - n
     if pad:
-        eye = np.take(local, idx[-1:], axis=ax) * 0      # identity of this product, shaped
-        eye[...] = _identity(x.shape[-item_dims:])
-        x = np.concatenate([x] + [eye] * pad, axis=ax)
-    shape = x.shape[:ax] + (nb, CHAIN) + x.shape[ax + 1:]
-    x = x.reshape(shape)
+        eye = np.broadcast_to(_identity(x.shape[ax + 1:]), x.shape[:ax] + (pad,) + x.shape[ax + 1:])
+        x = np.concatenate([x, eye], axis=ax)
+    # (CHAIN,) + lead + (nb,) + item, contiguous: step k of every block is one array.
+    x = np.ascontiguousarray(np.moveaxis(x.reshape(x.shape[:ax] + (nb, CHAIN) + x.shape[ax + 1:]), ax + 1, 0))
+    for k in range(1, CHAIN):
+        x[k] = mul(x[k - 1], x[k])
+    total = x[CHAIN - 1]                       # lead + (nb,) + item: each block's product
+    before = np.empty_like(total)
     sel = (slice(None),) * ax
-    for k in range(1, CHAIN):          # running products inside every block at once
-        x[sel + (slice(None), k)] = mul(x[sel + (slice(None), k - 1)], x[sel + (slice(None), k)])
     carry = out[lead + (par,)]
-    for b in range(nb):                # each block starts from the end of the one before
-        block = mul(np.expand_dims(carry, ax), x[sel + (b,)])
-        x[sel + (b,)] = block
-        carry = block[sel + (CHAIN - 1,)]
-    x = x.reshape(x.shape[:ax] + (nb * CHAIN,) + x.shape[ax + 2:])
+    for b in range(nb):
+        before[sel + (b,)] = carry
+        carry = mul(carry, total[sel + (b,)])
+    x = mul(before[None], x)
+    x = np.moveaxis(x, 0, ax + 1).reshape(x.shape[1:ax + 1] + (nb * CHAIN,) + x.shape[ax + 2:])
     out[lead + (idx,)] = np.take(x, np.arange(n), axis=ax)
 
 

@@ -60,7 +60,9 @@ def contact_bodies(positions: np.ndarray, triangles: np.ndarray, tol: float) -> 
         # vertices within tol of those faces' box: the same contacts, far fewer distances
         # on a dense mesh.
         near = ((lo <= hi[c] + tol) & (hi >= lo[c] - tol)).all(axis=1)
-        near[c] = False
+        # Pieces already in this one's body need no test: a contact would join nothing new.
+        here = root(c)
+        near &= np.array([root(o) != here for o in range(n)])
         if not near.any():
             continue
         faces = np.concatenate([order[start[o]:start[o + 1]] for o in np.nonzero(near)[0]])

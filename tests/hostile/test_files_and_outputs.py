@@ -192,7 +192,10 @@ def test_build_workers_end_with_their_parent(tmp_path):
     src = tmp_path / "recipes"
     src.mkdir()
     rec = json.loads(_centaur(tmp_path).read_text())
-    for k in range(6):
+    # Twelve recipes: after the first is built, at least five rounds of two are left, so
+    # the signal lands mid-build however fast one mix is (with six, a fast runner finished
+    # the build before the signal once: exit 0).
+    for k in range(12):
         (src / f"r{k}.mix.json").write_text(json.dumps(dict(rec, name=f"c{k}")))
     out = tmp_path / "out"
     p = subprocess.Popen([sys.executable, "-m", "skinmixer", "build", str(src), "--out-dir", str(out), "--jobs", "2"],
@@ -206,4 +209,4 @@ def test_build_workers_end_with_their_parent(tmp_path):
     made = sorted(f.name for f in out.iterdir())
     time.sleep(3)
     assert sorted(f.name for f in out.iterdir()) == made             # nobody writes after the parent
-    assert not [n for n in made if n.endswith(".tmp")] and len([n for n in made if n.endswith(".glb")]) < 6
+    assert not [n for n in made if n.endswith(".tmp")] and len([n for n in made if n.endswith(".glb")]) < 12
