@@ -67,13 +67,14 @@ def tree_products(parents: np.ndarray, local: np.ndarray, mul, item_dims: int) -
     -------
     Array like ``local``, computed level by level: one product per depth over the joints
     at that depth, the levels sorted once (a 3,000-joint chain costs 3,000 small products,
-    not 3,000 scans of the whole skeleton).
+    not 3,000 scans of the whole skeleton; quaternions along a chain of more than ``CHAIN``
+    levels, in blocks: :func:`_chain_products`).
     """
     lead = (slice(None),) * (local.ndim - item_dims - 1)
     out = local.copy()
     for idx, par in _levels(np.asarray(parents, dtype=np.int64).tobytes()):
         if isinstance(idx, tuple) and item_dims == 1:
-            _chain_products(out, local, idx, par, mul, lead, item_dims)
+            _chain_products(out, local, idx, par, mul, lead)
         elif isinstance(idx, tuple):
             # Matrices: np.matmul's cost is per 4 x 4 product, not per call, so blocks (which
             # multiply twice) do not pay; one level at a time, as for short runs.
@@ -88,21 +89,21 @@ def tree_products(parents: np.ndarray, local: np.ndarray, mul, item_dims: int) -
 CHAIN = 64      # a run of more single-joint levels than this is scanned in blocks (quaternions)
 
 
-def _chain_products(out, local, chain: tuple, par: int, mul, lead, item_dims: int) -> None:
-    """``out`` along a long chain of joints (each the only joint of its depth, each the
-    parent of the next, ``par`` the first one's parent), in about 2 sqrt(n) vectorized
-    products instead of n: the chain is cut into blocks of ``CHAIN``; the running products
+def _chain_products(out, local, chain: tuple, par: int, mul, lead) -> None:
+    """``out`` (..., J, 4) quaternions along a long chain of joints (each the only joint of
+    its depth, each the parent of the next, ``par`` the first one's parent), in about
+    2 sqrt(n) vectorized products instead of n: the chain is cut into blocks of ``CHAIN``; the running products
     inside every block are formed side by side, the blocks' totals chained, and each block
     then put after the product of all before it (a 3,000-joint chain: 3,000 products of a
     few frames each took most of a mix)."""
     idx = np.array(chain)
     n = len(idx)
     nb = -(-n // CHAIN)
-    ax = local.ndim - item_dims - 1
+    ax = local.ndim - 2
     x = np.take(local, idx, axis=ax)
     pad = nb * CHAIN - n
-    if pad:
-        eye = np.broadcast_to(_identity(x.shape[ax + 1:]), x.shape[:ax] + (pad,) + x.shape[ax + 1:])
+    if pad:                                    # identity quaternions after the chain's end
+        eye = np.broadcast_to([0.0, 0.0, 0.0, 1.0], x.shape[:ax] + (pad, 4))
         x = np.concatenate([x, eye], axis=ax)
     # (CHAIN,) + lead + (nb,) + item, contiguous: step k of every block is one array.
     x = np.ascontiguousarray(np.moveaxis(x.reshape(x.shape[:ax] + (nb, CHAIN) + x.shape[ax + 1:]), ax + 1, 0))
@@ -118,11 +119,6 @@ def _chain_products(out, local, chain: tuple, par: int, mul, lead, item_dims: in
     x = mul(before[None], x)
     x = np.moveaxis(x, 0, ax + 1).reshape(x.shape[1:ax + 1] + (nb * CHAIN,) + x.shape[ax + 2:])
     out[lead + (idx,)] = np.take(x, np.arange(n), axis=ax)
-
-
-def _identity(item: tuple) -> np.ndarray:
-    """The identity of :func:`tree_products`' factors: (4, 4) matrices or (4,) quaternions."""
-    return np.eye(item[0]) if len(item) == 2 else np.array([0.0, 0.0, 0.0, 1.0])
 
 
 @functools.lru_cache(maxsize=64)
