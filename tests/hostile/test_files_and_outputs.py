@@ -197,15 +197,27 @@ def test_build_workers_end_with_their_parent(tmp_path):
     # the build before the signal once: exit 0).
     for k in range(12):
         (src / f"r{k}.mix.json").write_text(json.dumps(dict(rec, name=f"c{k}")))
+
+    def attempt(out):
+        p = subprocess.Popen([sys.executable, "-m", "skinmixer", "build", str(src), "--out-dir", str(out), "--jobs",
+                              "2"], stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+        seen = []
+        for line in p.stderr:
+            seen.append(line)
+            if line.startswith("skinmixer: info: built"):
+                break
+        p.send_signal(signal.SIGTERM)
+        _, rest = p.communicate(timeout=300)
+        return p.returncode, seen, rest
+
     out = tmp_path / "out"
-    p = subprocess.Popen([sys.executable, "-m", "skinmixer", "build", str(src), "--out-dir", str(out), "--jobs", "2"],
-                         stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
-    for line in p.stderr:
-        if line.startswith("skinmixer: info: built"):
-            break
-    p.send_signal(signal.SIGTERM)
-    p.communicate(timeout=300)
-    assert p.returncode == 143
+    rc, seen, rest = attempt(out)
+    if rc == 0:
+        # Twice in about fifteen CI runs (2026-12-20) the whole build ended with exit 0, the
+        # signal unseen, never locally; once more in a fresh folder, with what was read.
+        out = tmp_path / "again"
+        rc, seen, rest = attempt(out)
+    assert rc == 143, (rc, seen[-3:], rest[-400:])
     made = sorted(f.name for f in out.iterdir())
     time.sleep(3)
     assert sorted(f.name for f in out.iterdir()) == made             # nobody writes after the parent
