@@ -167,19 +167,18 @@ def motion_warnings(animations: list[dict]) -> list[dict]:
     """Issue 16's bounds over every clip, one warning per code with the clips over it and the
     worst figure: completed feet that slide (or lag behind the body: the sign says which),
     go below the ground, or parts that pass through each other."""
-    rules = [("foot_slide", lambda a: abs(a.get("foot_slide", 0.0)) > max(FOOT_SLIDE, FOOT_SLIDE_SHARE
-                                                                         * a.get("driver_foot_speed", 0.0)),
-              lambda a: abs(a.get("foot_slide", 0.0)),
+    def slide(a):
+        return abs(a.get("foot_slide", 0.0))
+    # (code, the clip's figure, its bound, what it means, its unit)
+    rules = [("foot_slide", slide, lambda a: max(FOOT_SLIDE, FOOT_SLIDE_SHARE * a.get("driver_foot_speed", 0.0)),
               "completed feet slide in contact by more than 0.1 diag/s and 20 % of the driver's ground speed", "diag/s"),
-             ("foot_below_ground", lambda a: a.get("foot_below_ground", 0.0) > FOOT_BELOW,
-              lambda a: a.get("foot_below_ground", 0.0),
+             ("foot_below_ground", lambda a: a.get("foot_below_ground", 0.0), lambda a: FOOT_BELOW,
               "a completed foot goes more than 0.5 % of the diagonal below its rest height", "of the diagonal"),
-             ("self_intersection", lambda a: a.get("self_intersection", 0.0) > SELF_INTERSECTION,
-              lambda a: a.get("self_intersection", 0.0), "over 1 % of a part's area passes into another part",
-              "of its area")]
+             ("self_intersection", lambda a: a.get("self_intersection", 0.0), lambda a: SELF_INTERSECTION,
+              "over 1 % of a part's area passes into another part", "of its area")]
     out = []
-    for code, over, figure, what, unit in rules:
-        clips = [a for a in animations if over(a)]
+    for code, figure, bound, what, unit in rules:
+        clips = [a for a in animations if figure(a) > bound(a)]
         if clips:
             worst = max(clips, key=figure)
             out.append(_warn(code, f"{len(clips)} of {len(animations)} clips: {what} (worst: {worst['name']}, "
