@@ -106,10 +106,6 @@ def check_output(path: str, flag: str, taken: dict):
     return out
 
 
-class _Terminated(BaseException):
-    """SIGTERM, raised where the process is, so that temporaries are cleaned like on Ctrl-C."""
-
-
 def _save_recipe(args, recipe):
     """``--save-recipe``: the recipe's JSON, written atomically."""
     if args.save_recipe:
@@ -501,15 +497,20 @@ def main(argv: list[str] | None = None) -> int:
     _configure_logging(args.quiet, args.log_format)
     log = logging.getLogger("skinmixer")
     import signal
-    seen: list[int] = []      # signals of this run: an exception they caused may be rewrapped
+    from .outputs import Signalled, signalled as seen
+    seen.clear()              # signals of this run: an exception they caused may be rewrapped
 
     def terminate(signum, frame):
         seen.append(signum)
-        raise _Terminated()
+        raise Signalled(signum)
 
     def interrupt(signum, frame):
         seen.append(signum)
         raise KeyboardInterrupt()
+
+    def stopped(signum):
+        log.error("terminated" if signum == signal.SIGTERM else "interrupted")
+        return 143 if signum == signal.SIGTERM else 130
     try:
         previous = signal.signal(signal.SIGTERM, terminate)
         previous_int = signal.getsignal(signal.SIGINT)
@@ -520,16 +521,17 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError:        # not the main thread (an embedding host): keep its handlers
         previous = previous_int = None
     try:
-        return args.run(args)
-    except _Terminated:
-        log.error("terminated")
-        return 143
+        rc = args.run(args)
+        # A signal whose exception was swallowed where it landed: the writer refused, and
+        # the exit says so rather than 0.
+        return stopped(seen[0]) if seen else rc
+    except Signalled as e:
+        return stopped(e.signum)
     except SkinmixerError as e:
         log.error("%s", e)
         return 2
     except KeyboardInterrupt:
-        log.error("interrupted")
-        return 130
+        return stopped(signal.SIGINT)
     except BrokenPipeError:
         # The reader went away (`skinmixer info X | head`): end quietly, as SIGPIPE would.
         import os
@@ -539,13 +541,13 @@ def main(argv: list[str] | None = None) -> int:
         if seen:
             # The signal's exception raised inside a library that turned it into another
             # (numpy comparing structured arrays gives a TypeError): still the signal.
-            log.error("terminated" if seen[0] == signal.SIGTERM else "interrupted")
-            return 143 if seen[0] == signal.SIGTERM else 130
+            return stopped(seen[0])
         if args.debug:
             raise
         log.error("internal error: %s: %s (rerun with --debug for details)", e.__class__.__name__, e)
         return 1
     finally:
+        seen.clear()
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
         if previous_int is not None:

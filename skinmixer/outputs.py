@@ -5,6 +5,20 @@ from __future__ import annotations
 import os
 import tempfile
 
+# Signals this process received while a command ran (see ``cli.main``). A signal's exception
+# can be swallowed where it lands (a library that catches and retries, a finalizer), and the
+# run would then finish and write as if nothing came: the writer checks this first.
+signalled: list[int] = []
+
+
+class Signalled(BaseException):
+    """SIGTERM (or a signal noted in ``signalled``) raised where the process is, so that
+    temporaries are cleaned like on Ctrl-C; ``signum`` says which."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
 
 def write_together(files: dict) -> None:
     """Write {path: bytes} all or nothing: every file to a temporary beside it, then all
@@ -23,6 +37,8 @@ def write_together(files: dict) -> None:
         # between two renames left a glb without its report).
         blocked = _block_signals()
         try:
+            if signalled:
+                raise Signalled(signalled[0])
             for tmp, path in temps:
                 os.replace(tmp, path)
         finally:

@@ -173,6 +173,27 @@ def test_sigterm_leaves_nothing(tmp_path):
     assert not out.exists() and not rep.exists() and list(tmp_path.iterdir()) == []
 
 
+def test_a_swallowed_signal_still_stops_the_mix(tmp_path, capsys, monkeypatch):
+    """A SIGTERM whose exception a library swallowed (the mix then runs on to the end, seen once
+    in CI): the writer refuses, nothing is written, and the exit is still 143."""
+    import signal
+    from skinmixer import outputs, pipeline
+    real = pipeline.fuse
+
+    def fuse_signalled(*a, **k):       # the signal comes, its exception is lost where it landed
+        try:
+            signal.raise_signal(signal.SIGTERM)
+        except outputs.Signalled:
+            pass
+        return real(*a, **k)
+    monkeypatch.setattr(pipeline, "fuse", fuse_signalled)
+    out, rep = tmp_path / "c.glb", tmp_path / "c.json"
+    assert main(["mix", str(SAMPLES / "centaur.mix.json"), "-o", str(out), "--report", str(rep)]) == 143
+    assert "terminated" in capsys.readouterr().err and list(tmp_path.iterdir()) == []
+    assert outputs.signalled == []       # the next run in this process starts clean
+    assert main(["--quiet", "mix", str(SAMPLES / "centaur.mix.json"), "-o", str(out), "--preview"]) == 0
+
+
 def test_mix_writes_the_glb_and_the_report_together(tmp_path):
     out, rep = tmp_path / "c.glb", tmp_path / "c.json"
     assert main(["--quiet", "mix", str(SAMPLES / "centaur.mix.json"), "-o", str(out), "--report", str(rep),
