@@ -161,10 +161,12 @@ def run_local(todo: list, jobs: int, progress=None, grace: float = 10.0) -> list
     """
     import multiprocessing
     from multiprocessing.connection import wait
+    from .outputs import stop_if_signalled
     ctx = multiprocessing.get_context("spawn")
     pending, running, results = list(todo), {}, []
     try:
         while pending or running:
+            stop_if_signalled()       # a signal whose exception was lost still ends the build
             while pending and len(running) < jobs:
                 task = pending.pop(0)
                 here, there = ctx.Pipe(duplex=False)

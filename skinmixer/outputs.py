@@ -20,6 +20,13 @@ class Signalled(BaseException):
         self.signum = signum
 
 
+def stop_if_signalled() -> None:
+    """Raise ``Signalled`` where a signal came whose exception was lost: called between
+    stages, between a build's recipes and before any rename."""
+    if signalled:
+        raise Signalled(signalled[0])
+
+
 def write_together(files: dict) -> None:
     """Write {path: bytes} all or nothing: every file to a temporary beside it, then all
     renamed; on any failure or signal the temporaries go and no target is touched."""
@@ -37,8 +44,7 @@ def write_together(files: dict) -> None:
         # between two renames left a glb without its report).
         blocked = _block_signals()
         try:
-            if signalled:
-                raise Signalled(signalled[0])
+            stop_if_signalled()
             for tmp, path in temps:
                 os.replace(tmp, path)
         finally:

@@ -13,6 +13,7 @@ import numpy as np
 from .animation import carry_morph_tracks, check_budget, complete_animations
 from .clearance import clear_intersections
 from .errors import GltfError
+from .outputs import stop_if_signalled
 from .fusion import Surface, fuse
 from .fusion import preview as surface_preview
 from .gltf import read
@@ -121,6 +122,7 @@ def mix(recipe, stage=None, preview: bool = False, progress=None) -> Result:
     t_all = time.perf_counter()
 
     def done(name, t):
+        stop_if_signalled()          # a SIGTERM lost inside a stage stops the mix here
         timings[name] = round(time.perf_counter() - t, 4)
         if stage:
             stage(name, timings[name])

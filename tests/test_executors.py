@@ -155,3 +155,14 @@ def test_child_processes_log_as_the_parent_is_set(tmp_path, capfd):
     err = capfd.readouterr().err.splitlines()
     assert any(x.startswith("skinmixer: warning: humanoid_tail.mix.json: scale_mismatch: dog is") for x in err)
     assert all(x.startswith("skinmixer: ") for x in err), [x for x in err if not x.startswith("skinmixer: ")]
+
+
+def test_a_lost_signal_ends_a_local_build_before_its_next_recipe(tmp_path, monkeypatch):
+    """A SIGTERM whose exception was lost in the parent (its number is still noted): the
+    local build starts no further recipe."""
+    from skinmixer import outputs
+    from skinmixer.executors import run_local
+    monkeypatch.setattr(outputs, "signalled", [signal.SIGTERM])
+    with pytest.raises(outputs.Signalled):
+        run_local([(str(tmp_path / "r.mix.json"), str(tmp_path))], jobs=2)
+    assert list(tmp_path.iterdir()) == []
