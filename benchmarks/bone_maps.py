@@ -20,7 +20,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 from bone_map_labels import LABELS  # noqa: E402
 
 
-MODES = {"paper": {}, "names": {"names": 0.3, "sides": 0.5}}     # recipe "bone_map" options
+MODES = {"paper": {}, "names": {"names": 0.5, "sides": 0.5}}     # recipe "bone_map" options
 
 
 def score(name: str, mode: str = "paper") -> tuple[int, int, list[str]]:

@@ -427,8 +427,11 @@ def bone_map(sk: Skeleton, sk_r: Skeleton, initial: np.ndarray, options: BoneMap
         if names_sim is not None:
             s = s + o.names * names_sim[u]
         s /= max(o.geometric + o.topological + o.parametric + o.valence + o.names * (names_sim is not None), 1e-12)
-        if o.sides > 0 and side[u]:
-            s = s - o.sides * (side[u] * side_r == -1)
+        if o.sides > 0:
+            # A left joint onto a right one, and a sided joint onto a centre one or back
+            # (a hip socket onto the pelvis, a clavicle onto the spine): chains shifted by a
+            # joint were the maps' commonest miss.
+            s = s - o.sides * (side[u] != side_r)
         cache[(u, a)] = s
         return s
 

@@ -186,9 +186,9 @@ def test_scale_auto_matches_a_replaced_part_else_the_heights():
 def test_bone_maps_on_the_labelled_set_across_studios():
     """Issue 15's labelled set (tests/bone_map_labels.py: 84 obvious donor-to-receiver pairs
     over 7 mixes of skeletons from 5 studios) is well formed, and the maps get at least the
-    share they got when it was written: 31 of 84 with the paper's criteria, 67 with the
-    joints' names and sides (``bone_map`` names 0.3, sides 0.5); the issue's target is 90 %.
-    A guard against getting worse while they are improved."""
+    share they got: 31 of 84 with the paper's criteria, 81 (96 %, the issue's target is 90 %)
+    with the joints' names and sides (``bone_map`` names 0.5, sides 0.5, a sided joint kept
+    off centre ones: 67 without that, at names 0.3). A guard against getting worse."""
     import sys
     from bone_map_labels import LABELS
     sys.path.insert(0, str(ROOT / "benchmarks"))
@@ -204,4 +204,32 @@ def test_bone_maps_on_the_labelled_set_across_studios():
             r, n, _ = score(name, mode)
             right[mode] += r
         total += n
-    assert total >= 60 and right["paper"] >= 31 and right["names"] >= 67, (right, total)
+    assert total >= 60 and right["paper"] >= 31 and right["names"] >= 81, (right, total)
+
+
+def _chain_skeleton(names, parents, points):
+    from skinmixer.model import Skeleton
+    P = np.asarray(points, dtype=np.float64)
+    par = np.asarray(parents, dtype=np.int64)
+    local = np.where((par >= 0)[:, None], P - P[np.maximum(par, 0)], P)
+    bind = np.tile(np.eye(4), (len(P), 1, 1))
+    bind[:, :3, 3] = P
+    J = len(P)
+    return Skeleton(list(names), par, local, np.tile([0.0, 0, 0, 1], (J, 1)), np.ones((J, 3)), bind)
+
+
+def test_sides_keep_a_sided_joint_off_the_centre():
+    """A leg whose first joint sits at the hip socket (cesium_man's ``leg_joint_L_1``) onto a
+    rig with a centre pelvis joint and then the thigh: without the sides, the chain shifts by
+    one (the socket onto the pelvis); with them, the socket maps onto the thigh."""
+    from skinmixer.options import BoneMapOptions
+    from skinmixer.plan import bone_map
+    donor = _chain_skeleton(["root", "leg_1_L", "leg_2_L", "leg_3_L"], [-1, 0, 1, 2],
+                            [[0, 1, 0], [0.1, 0.95, 0], [0.1, 0.5, 0], [0.1, 0.05, 0]])
+    out = _chain_skeleton(["root", "Body", "UpperLeg.L", "LowerLeg.L", "Foot.L"], [-1, 0, 1, 2, 3],
+                          [[0, 1.05, 0], [0, 1.0, 0], [0.1, 0.9, 0], [0.1, 0.5, 0], [0.1, 0.05, 0]])
+    start = np.array([0, -1, -1, -1])
+    plain, _ = bone_map(donor, out, start, BoneMapOptions())
+    sided, _ = bone_map(donor, out, start, BoneMapOptions(sides=0.5))
+    assert out.names[plain[1]] == "Body"
+    assert [out.names[t] for t in sided[1:]] == ["UpperLeg.L", "LowerLeg.L", "Foot.L"]
