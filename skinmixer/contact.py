@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .geometry import native
-from .geometry.edges import mean_edge_length
+from .geometry.edges import mean_edge_length, unique_ids
 from .model import Model
 
 
@@ -52,7 +52,7 @@ def part_surface(model: Model, geometry: np.ndarray) -> tuple[np.ndarray, np.nda
     cut &= p
     removed = ~corners.any(axis=1)
     if not cut.any() and removed.any() and kept.any():
-        used = np.unique(T[kept])
+        used = unique_ids(T[kept])
         d2, _, _ = native.point_mesh_squared_distance(model.mesh.positions[used], model.mesh.positions, T[removed])
         cut[used[d2 <= mean_edge_length(model.mesh.positions, T[kept]) ** 2]] = True
     return T[kept], cut if cut.any() else p

@@ -25,7 +25,7 @@ from .model import Materials, MorphTarget, Skin, cap_influences
 from .plan import Plan
 from .fusion import Surface
 from .textures import BaseColor
-from .geometry.edges import weld_by_position
+from .geometry.edges import unique_ids, weld_by_position
 from .geometry.normals import vertex_normals
 
 MAX_INFLUENCES = 4
@@ -280,7 +280,7 @@ def _seam_colors(plan: Plan, s: Surface) -> tuple[np.ndarray, np.ndarray]:
     the mean base colour (texture x factor x vertex colour) of the preserved corners at the
     same position, so the junction starts with the colour the seam's faces show there."""
     T = s.triangles
-    seam = np.unique(T[s.junction_faces])
+    seam = unique_ids(T[s.junction_faces])
     seam = seam[s.vertex_model[seam] >= 0]
     out = np.ones((len(seam), 4))
     if not len(seam):

@@ -63,7 +63,7 @@ def fuse(plan, progress=None, params: FusionParams | None = None) -> Surface:
         # pairing work at a scale the isosurface cannot resolve.
         log.info("fusion grid coarsened: voxel %.4g instead of %.4g", h_grid, h)
         h = h_grid
-    delta = blend(sample(fields, pts, band=params.band * h), union, params.reach * h, linked)
+    delta = blend(sample(fields, pts, band=params.band * h, dims=dims), union, params.reach * h, linked)
     lap("field")
     keep = [preserved_faces(i, models, pres, fields, union, linked, region, h, params) for i in range(len(models))]
     lap("faces")

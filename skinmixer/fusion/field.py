@@ -25,6 +25,7 @@ from ..geometry import native
 from ..geometry.barycentric import barycentric
 from ..recipe import GRAFTS
 from .presence import ModelPresence
+from ..geometry.edges import unique_ids
 
 FULL, NONE = 0.999, 0.001
 
@@ -60,13 +61,14 @@ class Samples:
 
 
 
-def sample(fields: list[ModelField], Q: np.ndarray, band: float | None = None) -> Samples:
+def sample(fields: list[ModelField], Q: np.ndarray, band: float | None = None, dims=None) -> Samples:
     """Signed distance, presence, closest source face and barycentrics of every model at Q (n, 3).
 
     With ``band``, distances are exact only within ``band`` of each mesh (libigl stops its
     search there, 20-30x faster on a grid); farther points get ``±band`` with the winding
     number's sign and the presence of the nearest vertex - all a blend needs away from
-    its zero set.
+    its zero set. With ``dims`` (Q is then :func:`grid`'s voxels), the sign of far voxels
+    comes from a coarser lattice where it is certain (:func:`_far_inside`).
     """
 
     M, n = len(fields), len(Q)
@@ -101,12 +103,55 @@ def sample(fields: list[ModelField], Q: np.ndarray, band: float | None = None) -
             bary[i, near] = bc
         far = ~near
         if far.any():
-            w = native.fast_winding_number(f.V, f.F, Q[far])
-            dist[i, far] = np.where(w > 0.5, -band, band)
-            used = np.unique(f.F)
+            inside = (_far_inside(f.V, f.F, Q, far, dims, band) if dims is not None
+                      else native.fast_winding_number(f.V, f.F, Q[far]) > 0.5)
+            dist[i, far] = np.where(inside, -band, band)
+            used = unique_ids(f.F)
             _, k = cKDTree(f.V[used]).query(Q[far], workers=-1)
             pres[i, far] = f.presence[used[k]]
     return Samples(dist, pres, face, bary)
+
+
+def _far_inside(V: np.ndarray, F: np.ndarray, Q: np.ndarray, far: np.ndarray, dims, band: float,
+                step: int = 4, margin: float = 0.25, spread: float = 0.1) -> np.ndarray:
+    """Whether each far voxel (``far`` (n,) bool over the grid's voxels Q (n, 3), x fastest,
+    shape ``dims``) is inside the mesh: winding number > 1/2 (issue 17: computed at every far
+    voxel, this was the field's largest cost on dense meshes).
+
+    The winding number is taken on a lattice of every ``step``-th voxel. A far voxel takes
+    the side of its lattice cell where all eight corners are far voxels (then no point of
+    the cell is nearer the surface than ``band`` minus the cell's half-diagonal: the winding
+    number is harmonic there), all are on one side of 1/2 by more than ``margin``, and
+    they differ by less than ``spread``: the winding number varies fast only near an open
+    rim (by about 1 / (2 pi r) per unit length at a distance r from it), and a cell where it
+    varies is computed exactly. So is every far voxel of any other cell.
+
+    Returns
+    -------
+    (k,) bool, for the far voxels in index order.
+    """
+    idx = np.nonzero(far)[0]
+    nx, ny, nz = dims
+    lat = [np.unique(np.r_[np.arange(0, d, step), d - 1]) for d in dims]
+    h = float(np.linalg.norm(Q[1] - Q[0])) if len(Q) > 1 else 0.0
+    if len(idx) < 64 * step ** 3 or band <= step * np.sqrt(3.0) * h or min(len(a) for a in lat) < 2:
+        return native.fast_winding_number(V, F, Q[idx]) > 0.5
+    li, lj, lk = np.meshgrid(*lat, indexing="ij")
+    corner = (li + nx * (lj + ny * lk)).ravel(order="F")           # x fastest, like the grid
+    shape = tuple(len(a) for a in lat)
+    w = native.fast_winding_number(V, F, Q[corner]).reshape(shape, order="F")
+    ok = far[corner].reshape(shape, order="F") & (np.abs(w - 0.5) > margin)
+    # Each far voxel's cell: the lattice index at or below it (the last cell ends at the
+    # grid's last voxel).
+    c = [np.minimum(np.searchsorted(a, v, side="right") - 1, len(a) - 2)
+         for a, v in zip(lat, (idx % nx, (idx // nx) % ny, idx // (nx * ny)))]
+    cw = np.stack([w[c[0] + a, c[1] + b, c[2] + e] for a in (0, 1) for b in (0, 1) for e in (0, 1)])
+    cok = np.stack([ok[c[0] + a, c[1] + b, c[2] + e] for a in (0, 1) for b in (0, 1) for e in (0, 1)])
+    sure = cok.all(axis=0) & (np.ptp(cw, axis=0) < spread)
+    out = cw[0] > 0.5
+    if (~sure).any():
+        out[~sure] = native.fast_winding_number(V, F, Q[idx[~sure]]) > 0.5
+    return out
 
 
 def _within(Q: np.ndarray, V: np.ndarray, F: np.ndarray, band: float, side: float = 0.5) -> np.ndarray:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..geometry import native
-from ..geometry.edges import face_edges, weld_by_position
+from ..geometry.edges import face_edges, unique_ids, weld_by_position
 from ..geometry.quads import pair_quads
 from ..geometry.remesh import remesh
 from ..geometry.sizing import border_sizing
@@ -122,7 +122,7 @@ def split_seam(s: Surface) -> None:
     stays closed under skinning, and transfer bakes their colour (paper section 7.2).
     """
     junction = s.junction_faces
-    seam = np.unique(s.triangles[junction])
+    seam = unique_ids(s.triangles[junction])
     seam = seam[s.vertex_model[seam] >= 0]
     if not len(seam):
         s.facts["seam_vertices"] = 0

@@ -17,7 +17,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..geometry.components import face_components
-from ..geometry.edges import face_edges, mean_edge_length, unique_pairs, weld_by_position
+from ..geometry.edges import face_edges, mean_edge_length, unique_ids, unique_pairs, weld_by_position
 from ..geometry.isoline import isoline_distance, vertex_edge_length
 from ..model import Model
 from ..options import FusionParams
@@ -128,7 +128,7 @@ def model_presence(model: Model, geometry: np.ndarray, region: tuple[np.ndarray,
     pos = model.mesh.positions
     for c in range(len(sizes)):
         faces = comp == c
-        pv = p[np.unique(tris[faces])]
+        pv = p[unique_ids(tris[faces])]
         if pv.var() >= params.secondary_variance:
             continue                      # spans the cut: blended
         if pv.mean() < 0.5:

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .field import Samples
+from ..geometry.edges import unique_ids
 
 
 @dataclass
@@ -69,7 +70,7 @@ def assemble(models: list, keep: list[np.ndarray]) -> tuple[list[np.ndarray], ..
     pos, tris, fmodel, fsrc, vmodel, vsrc, remaps = [], [], [], [], [], [], []
     off = 0
     for mi, (m, k) in enumerate(zip(models, keep)):
-        used = np.unique(m.mesh.triangles[k])
+        used = unique_ids(m.mesh.triangles[k])
         remap = -np.ones(m.mesh.n_vertices, dtype=np.int64)
         remap[used] = off + np.arange(len(used))
         pos.append(m.mesh.positions[used])

@@ -6,7 +6,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
-from .edges import weld_by_position
+from .edges import unique_ids, weld_by_position
 
 
 def face_components(triangles: np.ndarray, n_vertices: int) -> np.ndarray:
@@ -69,7 +69,7 @@ def contact_bodies(positions: np.ndarray, triangles: np.ndarray, tol: float) -> 
         faces = np.sort(faces[(fmin[faces] <= hi[c] + tol).all(axis=1) & (fmax[faces] >= lo[c] - tol).all(axis=1)])
         if not len(faces):
             continue
-        p = positions[np.unique(triangles[order[start[c]:start[c + 1]]])]
+        p = positions[unique_ids(triangles[order[start[c]:start[c + 1]]])]
         box_lo, box_hi = fmin[faces].min(axis=0) - tol, fmax[faces].max(axis=0) + tol
         p = p[((p >= box_lo) & (p <= box_hi)).all(axis=1)]
         if not len(p):

@@ -22,6 +22,14 @@ def face_edges(F: np.ndarray, sort: bool = False) -> np.ndarray:
     return np.sort(e, axis=1) if sort else e
 
 
+def unique_ids(x: np.ndarray) -> np.ndarray:
+    """``np.unique(x)`` of an integer array, by one sort: numpy 2.3+'s hash-table unique,
+    which a plain call takes, was 6-18x slower on mesh-sized index arrays (2.7M corners:
+    1.0 s against 0.17 s), and the report and the fusion call it on every mesh."""
+    s = np.sort(np.asarray(x).ravel())
+    return s[np.r_[True, s[1:] != s[:-1]]] if s.size else s
+
+
 def unique_pairs(e: np.ndarray, return_inverse: bool = False, return_counts: bool = False):
     """``np.unique(e, axis=0)`` for (n, 2) non-negative integer pairs, several times faster
     (one int64 key per pair, a 1-D unique), in the same lexicographic order.
@@ -30,7 +38,9 @@ def unique_pairs(e: np.ndarray, return_inverse: bool = False, return_counts: boo
     asked, as np.unique does."""
     e = np.asarray(e, dtype=np.int64).reshape(-1, 2)
     n = int(e.max()) + 1 if len(e) else 1
-    out = np.unique(e[:, 0] * n + e[:, 1], return_inverse=return_inverse, return_counts=return_counts)
+    key = e[:, 0] * n + e[:, 1]
+    out = (np.unique(key, return_inverse=return_inverse, return_counts=return_counts)
+           if return_inverse or return_counts else unique_ids(key))
     keys, rest = (out[0], out[1:]) if isinstance(out, tuple) else (out, ())
     pairs = np.stack([keys // n, keys % n], axis=1)
     return (pairs, *[r.reshape(-1) for r in rest]) if rest else pairs

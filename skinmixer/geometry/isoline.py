@@ -11,7 +11,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 
-from .edges import face_edges, unique_pairs
+from .edges import face_edges, unique_ids, unique_pairs
 
 
 def _edges(F: np.ndarray) -> np.ndarray:
@@ -29,7 +29,7 @@ def isoline_points(V: np.ndarray, F: np.ndarray, f: np.ndarray, level: float = 0
     cross = a * b < 0
     t = a[cross] / (a[cross] - b[cross])
     pts = V[e[cross, 0]] + t[:, None] * (V[e[cross, 1]] - V[e[cross, 0]])
-    on = np.unique(F[f[F] == level])
+    on = unique_ids(F[f[F] == level])
     return np.vstack([pts, V[on]])
 
 
@@ -71,7 +71,7 @@ def isoline_distance(V: np.ndarray, F: np.ndarray, f: np.ndarray, level: float =
     t = a[cross] / (a[cross] - b[cross])
     # A super-source (node n) linked to both ends of every crossing edge and to the vertices
     # exactly on the level; csgraph drops explicit zeros, so those links get a tiny length.
-    on = np.unique(F)[f[np.unique(F)] == level]
+    on = unique_ids(F)[f[unique_ids(F)] == level]
     tiny = 1e-12 * (length.max() if len(length) else 1.0)
     src = np.concatenate([e[cross, 0], e[cross, 1], on])
     w = np.maximum(np.concatenate([t * length[cross], (1 - t) * length[cross], np.zeros(len(on))]), tiny)

@@ -6,7 +6,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
-from .edges import edge_counts, face_edges, unique_pairs
+from .edges import edge_counts, face_edges, unique_ids, unique_pairs
 from .loops import border_loops
 
 
@@ -99,7 +99,7 @@ def shadow(V: np.ndarray, F: np.ndarray, loop: np.ndarray, reach: float, margin:
         patch |= add
     T = F[patch]
     edges, counts = edge_counts(T)
-    n_v = len(np.unique(T))
+    n_v = len(unique_ids(T))
     if n_v - len(edges) + len(T) != 1 or len(border_loops(T)) != 1 or (counts > 2).any():
         return none
     # The hole must not touch a border the surface already has (it would merge with it).

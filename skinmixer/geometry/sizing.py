@@ -7,7 +7,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from .edges import edge_counts
+from .edges import edge_counts, unique_ids
 
 
 def border_edge_lengths(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -16,7 +16,7 @@ def border_edge_lengths(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.nd
     edges, counts = edge_counts(F)
     border = edges[counts == 1]
     length = np.linalg.norm(V[border[:, 0]] - V[border[:, 1]], axis=1)
-    verts = np.unique(border)
+    verts = unique_ids(border)
     acc = np.zeros(len(V))
     cnt = np.zeros(len(V))
     np.add.at(acc, border.ravel(), np.repeat(length, 2))

@@ -28,6 +28,7 @@ from ..fusion.presence import model_presence
 from ..fusion.preserve import drop_stubs
 from ..geometry.isoline import isoline_points, vertex_edge_length
 from ..model import Model
+from ..geometry.edges import unique_ids
 
 NEAREST = 32
 
@@ -86,13 +87,13 @@ def input_cut(plan, names: list[str], bases: dict | None = None) -> Cut | None:
         here = [isoline_points(V, p.tris[p.decided < 0], p.presence)]
         for j, m in enumerate(names):
             if j != i and kept[j].any() and kept[i].any():
-                used = np.unique(p.tris[kept[i]])
+                used = unique_ids(p.tris[kept[i]])
                 w = np.zeros(len(V))
                 w[used] = native.fast_winding_number(plan.models[m].mesh.positions, pres[j].tris[kept[j]], V[used])
                 here.append(isoline_points(V, p.tris[kept[i]], w))
         here = np.vstack(here)
         if len(here):
-            used = np.unique(p.tris)
+            used = unique_ids(p.tris)
             _, k = cKDTree(V[used]).query(here)
             pts.append(here)
             scale.append(vertex_edge_length(V, p.tris, at=used[k])[used[k]])
@@ -131,7 +132,7 @@ def seam_band(plan, model: Model, junction: np.ndarray, provenance: tuple[np.nda
     out = {"junction_width": width, "junction_band_edges": None, "kept_far_faces": 0, "kept_far_verbatim": 0}
     if cut is None:
         return out
-    jv = np.unique(model.mesh.triangles[junction])
+    jv = unique_ids(model.mesh.triangles[junction])
     if len(jv):
         r, on = junction_reach(plan, names, cut, model.mesh.positions[jv])
         if on.any():

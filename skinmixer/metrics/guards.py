@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..geometry import native
-from ..geometry.edges import weld_by_position
+from ..geometry.edges import unique_ids, weld_by_position
 from ..geometry.normals import face_areas_normals
 from ..model import Model
 from ..normalize import height
@@ -135,8 +135,8 @@ def _lost(plan, surf, model: Model, fm: np.ndarray, fs: np.ndarray) -> list[dict
     for mi, n in enumerate(surf.models):
         m = plan.models[n]
         canon = weld_by_position(m.mesh.positions)
-        expected = len(np.unique(canon[m.skin.weight_on(plan.geometry[n]) >= 0.5]))
-        kept = len(np.unique(canon[m.mesh.triangles[fs[fm == mi]]]))
+        expected = len(unique_ids(canon[m.skin.weight_on(plan.geometry[n]) >= 0.5]))
+        kept = len(unique_ids(canon[m.mesh.triangles[fs[fm == mi]]]))
         if expected and kept < LOST_FRACTION * expected:
             out.append(_warn("part_mostly_lost", f"{n} keeps {kept} of the {expected} vertices its kept joints "
                              "weigh: most of the part was blended away (check the graft joints)",

@@ -21,6 +21,7 @@ from scipy.spatial import cKDTree
 from ..geometry import native
 from ..model import Clip, Model, Skin
 from ..skinning import lbs_many, poses, skinning_matrices
+from ..geometry.edges import unique_ids
 
 NEAR_JUNCTION = 2.0   # faces this many junction edge lengths from the junction are not tested
 MAX_QUERY = 1500      # faces of a part tested per frame, at most
@@ -61,7 +62,7 @@ def intersection_parts(model: Model, face_model: np.ndarray) -> Parts | None:
     if junction.any():
         jt = V[T[junction]]
         edge = float(np.linalg.norm(jt - np.roll(jt, -1, axis=1), axis=2).mean())
-        d, _ = cKDTree(V[np.unique(T[junction])]).query(centroid, workers=-1)
+        d, _ = cKDTree(V[unique_ids(T[junction])]).query(centroid, workers=-1)
         far = d > NEAR_JUNCTION * edge
     cell = diag / PROXY_CELLS
     query, proxy = [], []
@@ -70,7 +71,7 @@ def intersection_parts(model: Model, face_model: np.ndarray) -> Parts | None:
         faces = faces[::-(-len(faces) // MAX_QUERY)] if len(faces) > MAX_QUERY else faces
         query.append((T[faces], area[faces]))
         proxy.append(_cluster(V, T[(face_model == m) | junction], cell))
-    used = np.unique(np.concatenate([q.ravel() for q, _ in query] + [p.ravel() for p in proxy]))
+    used = unique_ids(np.concatenate([q.ravel() for q, _ in query] + [p.ravel() for p in proxy]))
     remap = -np.ones(len(V), dtype=np.int64)
     remap[used] = np.arange(len(used))
     query = [(remap[q], a) for q, a in query]
@@ -85,7 +86,7 @@ def _cluster(V: np.ndarray, F: np.ndarray, cell: float) -> np.ndarray:
     cell's lowest-index vertex stands for all of it; collapsed and repeated triangles dropped."""
     if not len(F):
         return F
-    used = np.unique(F)
+    used = unique_ids(F)
     key = np.floor((V[used] - V[used].min(axis=0)) / cell).astype(np.int64)
     _, first, inv = np.unique(key, axis=0, return_index=True, return_inverse=True)
     rep = np.zeros(len(V), dtype=np.int64)

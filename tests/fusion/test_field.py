@@ -82,3 +82,32 @@ def test_grid_layout_and_cap():
     assert dims == (3, 5, 7) and len(pts) == 105 and np.allclose(pts[1] - pts[0], [0.5, 0, 0])
     pts, dims, h = grid(np.zeros(3), np.ones(3) * 10, 0.01, max_cells=10_000)
     assert np.prod(dims) <= 10_000 and h > 0.01
+
+
+def test_far_signs_from_the_lattice_are_the_exact_signs():
+    """The far voxels' sign from the coarse lattice (issue 17) is the winding number's at
+    every far voxel, on a closed sphere and on one with a wide hole (where the winding number
+    varies through the far region), and the lattice skips most of the exact evaluations."""
+    from skinmixer.fusion.field import _far_inside
+    from skinmixer.geometry import native
+    V, F = _sphere()
+    pts, dims, h = grid(-np.ones(3) * 2.5, np.ones(3) * 2.5, 0.04)
+    band = 8 * h
+    for T in (F, F[~(V[F][:, :, 2] > 0.5).all(axis=1)]):        # closed; a hole 1.7 wide
+        S = native.signed_distance(pts, V, T, native.SIGNED_DISTANCE_TYPE_UNSIGNED,
+                                   lower_bound=-band, upper_bound=band)[0]
+        far = ~np.isfinite(S)
+        exact = native.fast_winding_number(V, T, pts[far]) > 0.5
+        calls = []
+        real = native.fast_winding_number
+
+        def counted(V_, F_, Q_):
+            calls.append(len(Q_))
+            return real(V_, F_, Q_)
+        native.fast_winding_number = counted
+        try:
+            got = _far_inside(V, T, pts, far, dims, band)
+        finally:
+            native.fast_winding_number = real
+        assert np.array_equal(got, exact)
+        assert exact.any() and sum(calls) < 0.5 * far.sum(), (sum(calls), far.sum())
