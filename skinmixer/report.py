@@ -151,8 +151,14 @@ def build_report(plan, surf, transferred, model: Model, timings: dict, cleared: 
     inputs = {n: plan.models[n] for n in surf.models}
     maps = {n: plan.bone_maps[n][0] for n in surf.models}
     prov = _provenance(plan, surf, model)
-    mesh = mesh_section(plan, surf, model, prov)
-    animations = [] if preview else animation_section(plan, surf, model, prov, cleared or {})
+    # The two sections share nothing they change: the clips' figures on a second thread
+    # while this one measures the mesh (numpy's sorts and the native queries release the
+    # interpreter, so two cores share the report's largest costs).
+    from concurrent.futures import ThreadPoolExecutor
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        clips = None if preview else pool.submit(animation_section, plan, surf, model, prov, cleared or {})
+        mesh = mesh_section(plan, surf, model, prov)
+        animations = [] if preview else clips.result()
     warnings = scale_warnings(plan) + contact_warnings(plan)
     if not preview:
         warnings += mesh_warnings(plan, surf, model, mesh, prov) + animation_warnings(animations)
