@@ -17,6 +17,9 @@ from .metrics.guards import animation_warnings, contact_warnings, mesh_warnings,
 from .metrics.mesh import face_provenance
 from .model import Model
 
+# Up to this many output faces the report's two sections run side by side (see build_report).
+CONCURRENT_FACES = 400_000
+
 # What the fusion stage did (its facts), reported beside the measured figures.
 FUSION_FACTS = ("voxel", "voxel_nominal", "grid", "loops_cut", "loops_junction", "loops_paired", "holes_opened",
                 "pinholes_filled", "fallback_caps", "fallback_flipped", "quad_pairs", "remesh_ops", "seam_vertices",
@@ -151,14 +154,20 @@ def build_report(plan, surf, transferred, model: Model, timings: dict, cleared: 
     inputs = {n: plan.models[n] for n in surf.models}
     maps = {n: plan.bone_maps[n][0] for n in surf.models}
     prov = _provenance(plan, surf, model)
-    # The two sections share nothing they change: the clips' figures on a second thread
-    # while this one measures the mesh (numpy's sorts and the native queries release the
-    # interpreter, so two cores share the report's largest costs).
-    from concurrent.futures import ThreadPoolExecutor
-    with ThreadPoolExecutor(max_workers=1) as pool:
-        clips = None if preview else pool.submit(animation_section, plan, surf, model, prov, cleared or {})
+    if preview or model.mesh.n_faces > CONCURRENT_FACES:
         mesh = mesh_section(plan, surf, model, prov)
-        animations = [] if preview else clips.result()
+        animations = [] if preview else animation_section(plan, surf, model, prov, cleared or {})
+    else:
+        # The two sections share nothing they change: the clips' figures on a second thread
+        # while this one measures the mesh (numpy's sorts release the interpreter, so two
+        # cores share the report's costs). Both sections' arrays are alive at once, so a
+        # dense mesh (the 922k-triangle centaur: +65 MB, over issue 17's 1 KB per input
+        # triangle) measures them one after the other.
+        from concurrent.futures import ThreadPoolExecutor
+        with ThreadPoolExecutor(max_workers=1) as pool:
+            clips = pool.submit(animation_section, plan, surf, model, prov, cleared or {})
+            mesh = mesh_section(plan, surf, model, prov)
+            animations = clips.result()
     warnings = scale_warnings(plan) + contact_warnings(plan)
     if not preview:
         warnings += mesh_warnings(plan, surf, model, mesh, prov) + animation_warnings(animations)

@@ -188,11 +188,21 @@ def lbs_many(positions: np.ndarray, skin: Skin, M: np.ndarray) -> np.ndarray:
     V, K = skin.joints.shape
     N, J = M.shape[:2]
     W = sp.csr_matrix((skin.weights.ravel(), (np.repeat(np.arange(V), K), skin.joints.ravel())), shape=(V, J))
-    B = np.asarray(W @ np.ascontiguousarray(M[:, :, :3, :].transpose(1, 0, 2, 3)).reshape(J, N * 12))
-    B = B.reshape(V, N, 3, 4)
-    out = np.einsum("vnij,vj->nvi", B[..., :3], positions)
-    out += B[..., 3].transpose(1, 0, 2)
+    out = np.empty((N, V, 3))
+    # A few poses at a time: the blended matrices of all of them at once were the report's
+    # largest allocation on a dense mesh (V x N x 12 numbers). Each pose's sums are the same
+    # whatever the batch, so the result is too.
+    step = max(1, LBS_BATCH // max(V, 1))
+    for a in range(0, N, step):
+        n = min(step, N - a)
+        B = np.asarray(W @ np.ascontiguousarray(M[a:a + n, :, :3, :].transpose(1, 0, 2, 3)).reshape(J, n * 12))
+        B = B.reshape(V, n, 3, 4)
+        out[a:a + n] = np.einsum("vnij,vj->nvi", B[..., :3], positions)
+        out[a:a + n] += B[..., 3].transpose(1, 0, 2)
     return out
+
+
+LBS_BATCH = 200_000        # vertices x poses per sparse product in lbs_many (about 20 MB)
 
 
 def dual_quaternions(M: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

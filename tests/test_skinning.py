@@ -105,6 +105,20 @@ def test_batched_poses_match_one_pose_at_a_time():
     assert np.allclose(lbs_many(p, skin, M[None])[0], lbs(p, skin, M), atol=1e-15)
 
 
+def test_lbs_many_gives_the_same_bits_in_any_batch(monkeypatch):
+    """Poses are blended a few at a time (memory on dense meshes): the same numbers as all at once."""
+    from skinmixer import skinning
+    rng = np.random.default_rng(3)
+    V, J, N = 50, 6, 7
+    skin = Skin(rng.integers(0, J, (V, 4)), rng.dirichlet(np.ones(4), V))
+    M = np.tile(np.eye(4), (N, J, 1, 1))
+    M[:, :, :3, :] += rng.normal(scale=0.3, size=(N, J, 3, 4))
+    p = rng.normal(size=(V, 3))
+    whole = lbs_many(p, skin, M)
+    monkeypatch.setattr(skinning, "LBS_BATCH", 2 * V)          # two poses per product
+    assert np.array_equal(lbs_many(p, skin, M), whole)
+
+
 @pytest.mark.parametrize("n", [65, 200, 3000])
 def test_long_chains_are_scanned_in_blocks_with_the_same_products(n):
     """A run of single-joint levels longer than CHAIN (a 3,000-joint rig) is multiplied in

@@ -141,7 +141,7 @@ def seam_band(plan, model: Model, junction: np.ndarray, provenance: tuple[np.nda
     for i, n in enumerate(names):
         m = plan.models[n].mesh
         idx = np.nonzero(cut.kept[i])[0]
-        corners = m.positions[m.triangles[idx]]
+        c = None                      # the kept faces' centroids, where another part is asked
         # Each vertex once (a vertex is the corner of about six faces), then per corner.
         verts, at = np.unique(m.triangles[idx], return_inverse=True)
         far = cut.farther_than(m.positions[verts], width + 1)[at.reshape(-1, 3)].all(axis=1)
@@ -152,7 +152,9 @@ def seam_band(plan, model: Model, junction: np.ndarray, provenance: tuple[np.nda
                 # Outside the other's bounding box means outside its convex hull, where a
                 # surface's winding number stays under 1/2: only the points in the box are asked.
                 lo, hi = om.positions[T].reshape(-1, 3).min(axis=0), om.positions[T].reshape(-1, 3).max(axis=0)
-                c = corners.mean(axis=1)
+                if c is None:
+                    t = m.triangles[idx]
+                    c = (m.positions[t[:, 0]] + m.positions[t[:, 1]] + m.positions[t[:, 2]]) / 3.0
                 ask = np.nonzero(far & ((c >= lo) & (c <= hi)).all(axis=1))[0]
                 if len(ask):
                     far[ask] &= native.fast_winding_number(om.positions, T, c[ask]) < 0.5
