@@ -123,8 +123,10 @@ def _far_inside(V: np.ndarray, F: np.ndarray, Q: np.ndarray, far: np.ndarray, di
     the cell is nearer the surface than ``band`` minus the cell's half-diagonal: the winding
     number is harmonic there), all are on one side of 1/2 by more than ``margin``, and
     they differ by less than ``spread``: the winding number varies fast only near an open
-    rim (by about 1 / (2 pi r) per unit length at a distance r from it), and a cell where it
-    varies is computed exactly. So is every far voxel of any other cell.
+    rim (its gradient is of the order of 1 / r at a distance r from it: 1 / (2 pi r) beside
+    a straight rim, 1 / (2 r) at the centre of a round hole), so a cell where it varies is
+    computed exactly. So is every far voxel of any other cell. A heuristic, not a proof:
+    checked against the exact sign on every tested mix and at every tested density.
 
     Returns
     -------
