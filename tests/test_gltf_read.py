@@ -246,3 +246,25 @@ def test_strip_and_fan_modes(tmp_path):
     prim["mode"] = 6
     m = read(_write(tmp_path, g.glb(), "f.glb"))
     assert m.mesh.n_faces == 4 and (m.mesh.triangles[:, 0] == 0).all()
+
+
+def test_skins_already_in_order_skip_the_sorts_with_the_same_result(monkeypatch):
+    """_normalize_skin's shortcut for rows already sorted (issue 17): the same joints and
+    weights as the sorts give, on random rows with ties, zeros, repeats and sorted rows."""
+    from skinmixer.gltf import meshes
+    rng = np.random.default_rng(5)
+    V, K = 4000, 4
+    J = rng.integers(0, 6, (V, K))
+    W = rng.choice([0.0, 0.25, 0.5, 0.125, 0.3], size=(V, K))
+    W[::5, 0] = 0.0                                         # leading zeros, and rows of zeros
+    W[::11] = 0.0
+    W[::3] = -np.sort(-W[::3], axis=1)                     # a third already in order
+    J[::3] = np.where(W[::3] > 0, np.arange(K) * 7 + rng.integers(0, 7, (len(J[::3]), K)), J[::3])
+    assert meshes._in_order(J[::3], W[::3]) and not meshes._in_order(J, W)
+    for rows in (slice(None), slice(0, None, 3)):
+        fast = meshes._normalize_skin(J[rows], W[rows], "root", lambda *a: None)
+        with monkeypatch.context() as m:
+            m.setattr(meshes, "_in_order", lambda J, W: False)
+            slow = meshes._normalize_skin(J[rows], W[rows], "root", lambda *a: None)
+        assert np.array_equal(fast.joints, slow.joints) and np.array_equal(fast.weights, slow.weights)
+    assert meshes._in_order(*[np.ascontiguousarray(x) for x in (slow.joints, slow.weights)])

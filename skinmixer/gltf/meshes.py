@@ -192,16 +192,41 @@ def _merge(doc: Document, parts: list[dict], n_targets: int, target_meta: list, 
     return Mesh(pos, tris, mats, normals, uvs, colors, targets), skin
 
 
+def _in_order(J: np.ndarray, W: np.ndarray) -> bool:
+    """Whether every row of (V, K) joints and weights is already as :func:`_normalize_skin`
+    sorts it: the weights that are not zero first, by decreasing weight, equal weights by
+    increasing joint, and no joint twice among them."""
+    V, K = W.shape
+    live = W > 0
+    if K < 2:
+        return True
+    a, b = W[:, :-1], W[:, 1:]
+    ordered = ~live[:, 1:] | (a > b) | ((a == b) & (J[:, :-1] < J[:, 1:]))
+    if not ordered.all():
+        return False
+    for i in range(K):                     # no joint twice among the weights above zero
+        for j in range(i + 1, K):
+            if (live[:, j] & (J[:, i] == J[:, j])).any():
+                return False
+    return True
+
+
 def _normalize_skin(J: np.ndarray, W: np.ndarray, first_joint: str, warn) -> Skin:
     """Skin of (V, K) joints and weights: a joint listed twice on a vertex summed, sorted by
     decreasing weight, renormalized; a vertex with no weight is bound to joint 0 (named
     ``first_joint`` in the warning)."""
-    order = np.argsort(J, axis=1, kind="stable")
-    J = np.take_along_axis(J, order, 1)
-    W = np.take_along_axis(W, order, 1)
-    dup = np.zeros_like(W, dtype=bool)
-    dup[:, 1:] = (J[:, 1:] == J[:, :-1]) & (W[:, 1:] > 0)
-    if dup.any():
+    if _in_order(J, W):
+        # The usual file (weights by decreasing size, no joint twice): the sorts below would
+        # leave it as it is (issue 17: two row sorts of a 900k-vertex skin in `info`).
+        J, W = J.copy(), np.array(W, dtype=np.float64, copy=True)
+        dup = None
+    else:
+        order = np.argsort(J, axis=1, kind="stable")
+        J = np.take_along_axis(J, order, 1)
+        W = np.take_along_axis(W, order, 1)
+        dup = np.zeros_like(W, dtype=bool)
+        dup[:, 1:] = (J[:, 1:] == J[:, :-1]) & (W[:, 1:] > 0)
+    if dup is not None and dup.any():
         # Each repeat's weight goes to the first slot of its run of equal joints (in slot
         # order, as a loop would add them), over all vertices at once.
         V, K = W.shape
@@ -212,9 +237,10 @@ def _normalize_skin(J: np.ndarray, W: np.ndarray, first_joint: str, warn) -> Ski
         W = W * ~dup
         np.add.at(W.reshape(-1), (np.arange(V)[:, None] * K + start).reshape(-1)[dup.reshape(-1)],
                   moved.reshape(-1)[dup.reshape(-1)])
-    order = np.argsort(-W, axis=1, kind="stable")
-    J = np.take_along_axis(J, order, 1)
-    W = np.take_along_axis(W, order, 1)
+    if dup is not None:
+        order = np.argsort(-W, axis=1, kind="stable")
+        J = np.take_along_axis(J, order, 1)
+        W = np.take_along_axis(W, order, 1)
     J[W <= 0] = 0
     W[W <= 0] = 0.0
     s = W.sum(axis=1)
