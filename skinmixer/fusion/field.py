@@ -23,9 +23,9 @@ from scipy.spatial import cKDTree
 
 from ..geometry import native
 from ..geometry.barycentric import barycentric
+from ..geometry.edges import unique_ids
 from ..recipe import GRAFTS
 from .presence import ModelPresence
-from ..geometry.edges import unique_ids
 
 FULL, NONE = 0.999, 0.001
 
@@ -147,9 +147,10 @@ def _far_inside(V: np.ndarray, F: np.ndarray, Q: np.ndarray, far: np.ndarray, di
     # grid's last voxel).
     c = [np.minimum(np.searchsorted(a, v, side="right") - 1, len(a) - 2)
          for a, v in zip(lat, (idx % nx, (idx // nx) % ny, idx // (nx * ny)))]
-    cw = np.stack([w[c[0] + a, c[1] + b, c[2] + e] for a in (0, 1) for b in (0, 1) for e in (0, 1)])
-    cok = np.stack([ok[c[0] + a, c[1] + b, c[2] + e] for a in (0, 1) for b in (0, 1) for e in (0, 1)])
-    sure = cok.all(axis=0) & (np.ptp(cw, axis=0) < spread)
+    at = np.stack([np.ravel_multi_index((c[0] + a, c[1] + b, c[2] + e), shape)
+                   for a in (0, 1) for b in (0, 1) for e in (0, 1)])          # (8, k) corners
+    cw = w.ravel()[at]
+    sure = ok.ravel()[at].all(axis=0) & (np.ptp(cw, axis=0) < spread)
     out = cw[0] > 0.5
     if (~sure).any():
         out[~sure] = native.fast_winding_number(V, F, Q[idx[~sure]]) > 0.5

@@ -6,8 +6,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .field import Samples
 from ..geometry.edges import unique_ids
+from .field import Samples
 
 
 @dataclass

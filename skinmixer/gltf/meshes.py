@@ -196,7 +196,7 @@ def _in_order(J: np.ndarray, W: np.ndarray) -> bool:
     """Whether every row of (V, K) joints and weights is already as :func:`_normalize_skin`
     sorts it: the weights that are not zero first, by decreasing weight, equal weights by
     increasing joint, and no joint twice among them."""
-    V, K = W.shape
+    K = W.shape[1]
     live = W > 0
     if K < 2:
         return True

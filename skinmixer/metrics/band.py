@@ -26,9 +26,9 @@ from scipy.spatial import cKDTree
 from ..geometry import native
 from ..fusion.presence import model_presence
 from ..fusion.preserve import drop_stubs
+from ..geometry.edges import unique_ids
 from ..geometry.isoline import isoline_points, vertex_edge_length
 from ..model import Model
-from ..geometry.edges import unique_ids
 
 NEAREST = 32
 

@@ -19,9 +19,9 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ..geometry import native
+from ..geometry.edges import unique_ids
 from ..model import Clip, Model, Skin
 from ..skinning import lbs_many, poses, skinning_matrices
-from ..geometry.edges import unique_ids
 
 NEAR_JUNCTION = 2.0   # faces this many junction edge lengths from the junction are not tested
 MAX_QUERY = 1500      # faces of a part tested per frame, at most
