@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import re
 
+import numpy as np
+
 # Role of a token sequence: the first rule whose tokens all appear wins.
 _ROLES = [
     # IK helpers and roots carry no limb's motion: nothing but their like maps onto them.
@@ -49,6 +51,20 @@ def side(name: str) -> int:
     return 0 if left == right else (1 if left else -1)
 
 
+def sides(names: list[str], pos, margin: float = 0.05) -> np.ndarray:
+    """(J,) +1 left, -1 right, 0 centre for joints ``names`` at positions ``pos`` (J, 3): from
+    the name where it says, else from the position across the body (x, the glTF left,
+    beyond ``margin`` of the skeleton's height from its median)."""
+    pos = np.asarray(pos, dtype=np.float64).reshape(-1, 3)
+    named = np.array([side(n) for n in names], dtype=np.int64)
+    if not len(pos):
+        return named
+    height = max(float(np.ptp(pos[:, 1])), 1e-12)
+    across = pos[:, 0] - float(np.median(pos[:, 0]))
+    placed = np.where(across > margin * height, 1, np.where(across < -margin * height, -1, 0))
+    return np.where(named != 0, named, placed)
+
+
 def role(name: str) -> str:
     """The body part a name says, or "" (see _ROLES)."""
     t = set(tokens(name))
@@ -76,7 +92,6 @@ def name_similarity(a: str, b: str) -> float:
 def name_similarities(names_a: list[str], names_b: list[str]):
     """(len(a), len(b)) :func:`name_similarity` of every pair, from each name's role once
     (a rig of thousands of joints has a handful of roles)."""
-    import numpy as np
     ra, rb = [role(n) for n in names_a], [role(n) for n in names_b]
     kinds = sorted(set(ra) | set(rb))
     table = np.array([[_role_similarity(x, y) for y in kinds] for x in kinds])

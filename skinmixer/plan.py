@@ -353,17 +353,6 @@ def _tree_features(sk: Skeleton):
     return pos, pos[root], param, valence
 
 
-def _sides(sk: Skeleton, pos: np.ndarray) -> np.ndarray:
-    """(J,) +1 left, -1 right, 0 centre: from the name where it says, else from the joint's
-    position across the body (x, the glTF left, beyond 5 % of the skeleton's height)."""
-    from .joint_names import side
-    named = np.array([side(n) for n in sk.names])
-    height = max(float(np.ptp(pos[:, 1])), 1e-12) if len(pos) else 1.0
-    centre = float(np.median(pos[:, 0])) if len(pos) else 0.0
-    placed = np.where(pos[:, 0] - centre > 0.05 * height, 1, np.where(pos[:, 0] - centre < -0.05 * height, -1, 0))
-    return np.where(named != 0, named, placed)
-
-
 def _unit(v):
     n = np.linalg.norm(v, axis=-1, keepdims=True)
     return np.where(n > 1e-12, v / np.where(n > 1e-12, n, 1.0), 0.0)
@@ -402,9 +391,9 @@ def bone_map(sk: Skeleton, sk_r: Skeleton, initial: np.ndarray, options: BoneMap
     glob_r = _unit(pos_r - root_r)
     glob = _unit(pos - root)
     # Beyond the paper (issue 15): the roles names say, and left / right.
-    from .joint_names import name_similarities
+    from .joint_names import name_similarities, sides
     names_sim = name_similarities(sk.names, sk_r.names) if o.names > 0 else None
-    side, side_r = _sides(sk, pos), _sides(sk_r, pos_r)
+    side, side_r = sides(sk.names, pos), sides(sk_r.names, pos_r)
     neighbours = [[int(p)] if p >= 0 else [] for p in sk.parents]
     for j, p in enumerate(sk.parents):
         if p >= 0:

@@ -21,12 +21,13 @@ import functools
 
 import numpy as np
 
-from .joint_names import role
+from .joint_names import role, sides
 from .model import Clip
 from .skinning import local_poses, tree_products
 from .transforms import continuous_signs, matrix_to_quat, quat_conj, quat_mul, quat_normalize, trs_to_matrix
 
 FOOT_BAND = 0.15   # a foot is a chain end within this share of the skeleton's height from its lowest joint, ...
+MIDLINE = 0.02    # ... off the body's midline by more than this share of it (or named left or right) ...
 GROUND = 0.05      # ... that comes within this share of it of the ground (its lowest in a clip) ...
 TOUCHING = 0.25    # ... in at least this share of its model's frames
 LIFT = 0.2         # in contact: within this share of the foot's height range over the clip of its lowest,
@@ -50,7 +51,8 @@ def feet(skeleton, joints: np.ndarray, clips=()) -> np.ndarray:
     joints = np.asarray(joints, dtype=np.int64)
     if not len(joints):
         return joints
-    y = rest_heights(skeleton)
+    pos = rest_positions(skeleton)
+    y = pos[:, 1]
     lo, height = float(y.min()), float(np.ptp(y)) or 1.0
     par = skeleton.parents
     inside = np.zeros(skeleton.n_joints, dtype=bool)
@@ -69,14 +71,22 @@ def feet(skeleton, joints: np.ndarray, clips=()) -> np.ndarray:
     band = lo + FOOT_BAND * height
     low = ok & (y[np.maximum(M, 0)] <= band)
     # A root or an IK helper (a pole target swung below the floor) is no foot; only the
-    # joints low enough to be one are asked their names.
-    helper = {int(j) for j in np.unique(M[low]) if role(skeleton.names[j]) == "helper"}
+    # joints low enough to be one are asked their names (the rest are no feet anyway).
+    roles = {int(j): role(skeleton.names[j]) for j in np.unique(M[low])}
+    helper = [j for j, r in roles.items() if r == "helper"]
     if helper:
-        ok &= ~np.isin(M, list(helper))
+        ok &= ~np.isin(M, helper)
+    # A chain that ends in a finger is a hand's (a long-armed robot's fingers hang as low
+    # as a quadruped's wrists).
+    ok &= ~np.isin(M[:, :1], [j for j, r in roles.items() if r == "finger"])
     yv = np.where(ok, y[np.maximum(M, 0)], np.inf)
     k = M[np.arange(len(M)), np.argmin(yv, axis=1)]
     cand = set(k[yv.min(axis=1) <= band].tolist()) if len(M) else set()
     cand = np.array(sorted(cand), dtype=np.int64)
+    # Legs come in pairs, left and right: a chain end on the body's midline is a tail (a
+    # dolphin's, posed upright for a mermaid, hangs lowest and sweeps the floor), no foot.
+    if len(cand):
+        cand = cand[sides(skeleton.names, pos, MIDLINE)[cand] != 0]
     clips = [c for c in clips if c.tracks]
     if clips and len(cand):
         touching = []
@@ -112,21 +122,26 @@ def _times(clip: Clip, fps: int = 30) -> np.ndarray:
 
 
 def rest_heights(skeleton) -> np.ndarray:
-    """(J,) world height of every joint in the rest pose (kept for the last few skeletons:
-    the feet of a 3,000-deep chain are asked for once per clip)."""
+    """(J,) world height of every joint in the rest pose."""
+    return rest_positions(skeleton)[:, 1]
+
+
+def rest_positions(skeleton) -> np.ndarray:
+    """(J, 3) world position of every joint in the rest pose (kept for the last few
+    skeletons: the feet of a 3,000-deep chain are asked for once per clip)."""
     def raw(a, dtype):
         return np.ascontiguousarray(a, dtype=dtype).tobytes()
-    return _rest_heights(raw(skeleton.parents, np.int64), raw(skeleton.translations, np.float64),
-                         raw(skeleton.rotations, np.float64), raw(skeleton.scales, np.float64), skeleton.n_joints).copy()
+    return _rest_positions(raw(skeleton.parents, np.int64), raw(skeleton.translations, np.float64),
+                           raw(skeleton.rotations, np.float64), raw(skeleton.scales, np.float64), skeleton.n_joints).copy()
 
 
 @functools.lru_cache(maxsize=16)
-def _rest_heights(parents: bytes, translations: bytes, rotations: bytes, scales: bytes, n: int) -> np.ndarray:
+def _rest_positions(parents: bytes, translations: bytes, rotations: bytes, scales: bytes, n: int) -> np.ndarray:
     par = np.frombuffer(parents, dtype=np.int64)
     T = np.frombuffer(translations, dtype=np.float64).reshape(1, n, 3)
     R = np.frombuffer(rotations, dtype=np.float64).reshape(1, n, 4)
     S = np.frombuffer(scales, dtype=np.float64).reshape(1, n, 3)
-    return tree_products(par, trs_to_matrix(T, R, S), np.matmul, item_dims=2)[0, :, 1, 3]
+    return tree_products(par, trs_to_matrix(T, R, S), np.matmul, item_dims=2)[0, :, :3, 3]
 
 
 def root_joint(skeleton) -> int:
@@ -293,7 +308,7 @@ def plant_targets(P: np.ndarray, root: np.ndarray, times: np.ndarray, contact: n
 def plant_feet(skeleton, clip: Clip, foot: np.ndarray, completed: np.ndarray, velocity: np.ndarray,
                weight: float = 1.0) -> int:
     """Plant the feet of the completed legs of one output clip, in place: the rotation
-    tracks of each foot, its knee and its hip change (see the module docstring).
+    tracks of each leg's hip, knee and ankle change (see the module docstring).
 
     Parameters
     ----------
@@ -317,48 +332,58 @@ def plant_feet(skeleton, clip: Clip, foot: np.ndarray, completed: np.ndarray, ve
         return 0
     chains, used = [], set()
     par = skeleton.parents
-    y = rest_heights(skeleton)
+    rest = rest_positions(skeleton)
+    y = rest[:, 1]
+
+    def bones(chain):
+        return sum(float(np.linalg.norm(rest[u] - rest[v])) for u, v in zip(chain, chain[1:]))
     for f in foot:
-        k = int(par[f])
-        hp = int(par[k]) if k >= 0 else -1
-        chain = (hp, k, int(f))
-        if hp < 0 or not completed[[hp, k]].all() or used & set(chain) or not all(j in rot for j in chain):
-            continue
-        if y[hp] - y[f] < LEG * np.ptp(y):
+        # The two-bone chain is hip - knee - ankle: of the two chains ending at the foot or at
+        # its parent (the lowest joint is often a toe under its ankle), the one of longer
+        # bones. Bending a knee - ankle - toe chain folds the ankle like a knee.
+        up = [int(f)]
+        while len(up) < 4 and up[-1] >= 0:
+            up.append(int(par[up[-1]]))
+        options = [tuple(up[i:i + 3][::-1]) for i in (0, 1) if len(up) >= i + 3 and min(up[i:i + 3]) >= 0]
+        options = [c for c in options if completed[list(c)].all() and all(j in rot for j in c)
+                   and not used & set(c) and y[c[0]] - y[f] >= LEG * np.ptp(y)]
+        if not options:
             continue            # no leg (fingers, a paw on a short chain): nothing for a two-bone IK
-        used |= set(chain)
-        chains.append(chain)
+        chain = max(options, key=bones)
+        used |= set(chain) | {int(f)}
+        chains.append(chain + (int(f),))
     if not chains:
         return 0
-    idx = np.array(chains)
+    idx = np.array(chains)                                          # (c, 4): hip, knee, ankle, foot
     # Forward kinematics of the legs, their hips' parents and the root only.
     need = np.unique(np.concatenate([idx.ravel(), par[idx[:, 0]][par[idx[:, 0]] >= 0], [root_joint(skeleton)]]))
     at = {int(j): i for i, j in enumerate(need)}
     G = _globals(skeleton, clip, times, need)
     Q = matrix_to_quat(G[..., :3, :3] / np.linalg.norm(G[..., :3, :3], axis=-2, keepdims=True))
-    pos = G[:, np.vectorize(at.get)(idx)][..., :3, 3]             # (T, c, 3, 3): hip, knee, foot
+    pos = G[:, np.vectorize(at.get)(idx)][..., :3, 3]             # (T, c, 4, 3)
     root = G[:, at[root_joint(skeleton)], :3, 3]
-    P = pos[:, :, 2]
-    contact = clean_runs(contact_frames(P, CONTACT * float(np.ptp(rest_heights(skeleton)))))
+    P = pos[:, :, 3]
+    contact = clean_runs(contact_frames(P, CONTACT * float(np.ptp(y))))
     travel = _horizontal_velocity(root, times)
     leg = np.linalg.norm(pos[0, :, 1] - pos[0, :, 0], axis=1) + np.linalg.norm(pos[0, :, 2] - pos[0, :, 1], axis=1)
     if np.linalg.norm(travel, axis=1).mean() > TRAVEL * float(leg.max()):
         # The clip moves its root (root motion): the ground is the world, not a treadmill.
         velocity = -travel
-    floor = rest_heights(skeleton)[idx[:, 2]]
+    floor = y[idx[:, 3]]
     target = plant_targets(P, root, times, contact, velocity, floor, REACH * leg)
     goal = P + weight * _smoothed(target - P)
     # The smoothing must not pull a foot back under the floor.
     goal[..., 1] = np.maximum(goal[..., 1], P[..., 1] + weight * np.maximum(floor - P[..., 1], 0.0))
-    for c, (hp, k, f) in enumerate(chains):
+    for c, (hp, k, a, _) in enumerate(chains):
         A, B, C = pos[:, c, 0], pos[:, c, 1], pos[:, c, 2]
-        R1, R2 = two_bone_ik(A, B, C, goal[:, c], bend_normals(A, B, C, Q[:, at[hp]]))
+        # The ankle keeps its world orientation, so the foot under it moves with it.
+        R1, R2 = two_bone_ik(A, B, C, C + goal[:, c] - P[:, c], bend_normals(A, B, C, Q[:, at[hp]]))
         qp = Q[:, at[int(par[hp])]] if par[hp] >= 0 else np.tile([0.0, 0, 0, 1], (len(times), 1))
-        qh, qk, qf = Q[:, at[hp]], Q[:, at[k]], Q[:, at[f]]
+        qh, qk, qa = Q[:, at[hp]], Q[:, at[k]], Q[:, at[a]]
         qh2 = quat_mul(R1, qh)
         qk2 = quat_mul(R2, quat_mul(R1, qk))
-        # Local rotations under the new parents; the foot keeps its world orientation.
-        new = {hp: quat_mul(quat_conj(qp), qh2), k: quat_mul(quat_conj(qh2), qk2), f: quat_mul(quat_conj(qk2), qf)}
+        # Local rotations under the new parents.
+        new = {hp: quat_mul(quat_conj(qp), qh2), k: quat_mul(quat_conj(qh2), qk2), a: quat_mul(quat_conj(qk2), qa)}
         for j, q in new.items():
             rot[j].values = continuous_signs(quat_normalize(q))
     return len(chains)

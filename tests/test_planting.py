@@ -75,26 +75,54 @@ def test_contact_runs_and_targets():
     assert 0 < moved.max() <= 0.1 + 1e-12
 
 
-def _leg() -> Skeleton:
-    """root - hip (1 up) - knee - foot, each bone 0.6, the knee bent forward at rest."""
-    t = np.array([[0, 0, 0], [0, 1.0, 0], [0, -0.6, 0], [0, -0.6, 0.0]])
-    ang = np.radians([0, 30, -60, 30])
+def _leg(names=("root", "hip.l", "knee.l", "foot.l"), toe: bool = False) -> Skeleton:
+    """root - hip (1 up) - knee - foot, each bone 0.6, the knee bent forward at rest (a left
+    leg by its names); with ``toe`` a short toe (0.1) under the foot, ahead of it."""
+    t = np.array([[0, 0, 0], [0, 1.0, 0], [0, -0.6, 0], [0, -0.6, 0.0]] + ([[0, -0.05, 0.1]] if toe else []))
+    ang = np.radians([0, 30, -60, 30] + ([0] if toe else []))
     r = np.stack([np.sin(ang / 2), 0 * ang, 0 * ang, np.cos(ang / 2)], axis=1)
-    parents = np.array([-1, 0, 1, 2])
-    sk = Skeleton(["root", "hip", "knee", "foot"], parents, t, r, np.ones((4, 3)), np.zeros((4, 4, 4)))
-    G = global_transforms(sk, t[None], r[None], np.ones((1, 4, 3)))[0]
-    sk.bind_matrices = G
+    parents = np.array([-1, 0, 1, 2] + ([3] if toe else []))
+    names = list(names) + (["toe.l"] if toe else [])
+    n = len(names)
+    sk = Skeleton(names, parents, t, r, np.ones((n, 3)), np.zeros((n, 4, 4)))
+    sk.bind_matrices = global_transforms(sk, t[None], r[None], np.ones((1, n, 3)))[0]
     return sk
 
 
 def _swing(sk: Skeleton, T: int = 61):
-    """A clip swinging the hip by +-20 degrees about x, the knee held: the foot sweeps an arc."""
+    """A clip swinging the hip by +-20 degrees about x, the rest held: the foot sweeps an arc."""
     times = np.arange(T) / 30.0
     a = np.radians(30 + 20 * np.sin(2 * np.pi * times))
     hip = quat_normalize(np.stack([np.sin(a / 2), 0 * a, 0 * a, np.cos(a / 2)], axis=1))
-    tracks = [Track(1, "rotation", times, hip), Track(2, "rotation", times, np.tile(sk.rotations[2], (T, 1))),
-              Track(3, "rotation", times, np.tile(sk.rotations[3], (T, 1)))]
+    tracks = [Track(1, "rotation", times, hip)]
+    tracks += [Track(j, "rotation", times, np.tile(sk.rotations[j], (T, 1))) for j in range(2, sk.n_joints)]
     return Clip("swing", tracks), times
+
+
+def test_feet_are_sided_chain_ends_and_no_fingers():
+    """A leg is named or placed left or right: a chain end on the midline is a tail (a
+    dolphin's, posed upright, sweeps the floor), and a chain ending in a finger is a hand."""
+    assert feet(_leg(), np.arange(4)).tolist() == [3]
+    assert feet(_leg(("root", "tail1", "tail2", "tail3")), np.arange(4)).tolist() == []
+    assert feet(_leg(("root", "palm.l", "ring1.l", "ring2.l")), np.arange(4)).tolist() == []
+
+
+def test_plant_feet_bends_the_knee_not_the_ankle():
+    """A toe under the ankle is the lowest joint, but the two-bone chain is hip - knee -
+    ankle: the ankle keeps its world orientation, so the toe rides on it, planted."""
+    sk = _leg(toe=True)
+    assert feet(sk, np.arange(5)).tolist() == [4]
+    clip, times = _swing(sk)
+    before = global_transforms(sk, *local_poses(sk, clip, times))
+    toe_rot = next(tr for tr in clip.tracks if tr.joint == 4).values.copy()
+    assert plant_feet(sk, clip, np.array([4]), np.array([False, True, True, True, True]), np.zeros(3)) == 1
+    after = global_transforms(sk, *local_poses(sk, clip, times))
+    for a, b, n in ((1, 2, 0.6), (2, 3, 0.6)):
+        assert np.allclose(np.linalg.norm(after[:, a, :3, 3] - after[:, b, :3, 3], axis=1), n)
+    assert np.allclose(after[:, 3, :3, :3], before[:, 3, :3, :3])                  # the ankle's orientation
+    assert np.allclose(after[:, 4, :3, 3] - after[:, 3, :3, 3], before[:, 4, :3, 3] - before[:, 3, :3, 3])
+    assert np.array_equal(next(tr for tr in clip.tracks if tr.joint == 4).values, toe_rot)
+    assert np.abs(after[:, 4, :3, 3] - before[:, 4, :3, 3]).max() > 0.01              # the toe was planted
 
 
 def test_plant_feet_holds_the_foot_and_keeps_the_bones():

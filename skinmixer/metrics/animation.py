@@ -42,6 +42,8 @@ pose_clip = _posed         # the same, for the report's other figures of a clip 
 
 MAX_VERTICES = 20_000     # far-field check: more vertices than this are sampled, per part
 MAX_EDGES = 65_536        # mesh stretch: more edges than this are sampled
+STILL_POSITION = 1e-6     # part-frame ratios: motion under this share of the diagonal per frame (or frame²) ...
+STILL_ANGLE = 1e-3        # ... or under this many degrees per frame (or frame²) is float noise, no motion
 
 
 def far_field_error(model: Model, clip: Clip, src: Model, src_clip: Clip, source_joint: np.ndarray,
@@ -306,16 +308,18 @@ def part_motion(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: fl
     o = _motion(model.skeleton, clip, times, completed, tops, posed)
     s = _source_motion(plan, completed, tops, cache)
 
-    def ratio(a, b, scale=1.0):
+    def ratio(a, b, floor):
+        # Motion under ``floor`` is rounding, not motion: a part rigid in its source (a head
+        # on its neck) must not read infinitely jittery for 1e-9 of float noise.
         if np.isnan(a) or np.isnan(b):
             return 1.0
-        if b * scale <= 1e-12:
-            return 1.0 if a * scale <= 1e-12 else float("inf")
-        return float(a / b)
+        if max(a, b) <= floor:
+            return 1.0
+        return float(a / max(b, floor))
 
-    out["local_jitter_ratio"] = ratio(o[0], s[0], 1.0 / diagonal)
-    out["angular_jitter_ratio"] = ratio(o[1], s[1])
-    out["activity_ratio"] = ratio(o[2], s[2])
+    out["local_jitter_ratio"] = ratio(o[0], s[0], STILL_POSITION * diagonal)
+    out["angular_jitter_ratio"] = ratio(o[1], s[1], STILL_ANGLE)
+    out["activity_ratio"] = ratio(o[2], s[2], STILL_ANGLE)
     # The driver: this clip's driven joints against their model's other clips.
     drv = np.nonzero(driven)[0]
     if len(drv) and len(times) >= 3:
@@ -332,7 +336,7 @@ def part_motion(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: fl
         speeds = [v for v in cache[key] if not np.isnan(v)]
         here = float(np.degrees(np.linalg.norm(_rotvecs(_posed(model.skeleton, clip, times, posed)[1][:, drv]),
                                                axis=-1)).mean())
-        out["driver_activity"] = ratio(here, float(np.median(speeds)) if speeds else float("nan"))
+        out["driver_activity"] = ratio(here, float(np.median(speeds)) if speeds else float("nan"), STILL_ANGLE)
     return out
 
 

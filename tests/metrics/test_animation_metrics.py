@@ -164,6 +164,24 @@ def test_part_motion_sees_a_frozen_part_noise_and_not_a_bounce(centaur):
     assert bounced["local_jitter_ratio"] == pytest.approx(base["local_jitter_ratio"], rel=1e-6)
 
 
+@pytest.mark.slow
+def test_a_part_rigid_in_its_source_reads_finite_jitter():
+    """The fox's head on a human (anthro_fox): in the fox's clips the head never moves in its
+    neck's frame, so the source's positional jitter is zero and the output's is float noise
+    (1e-9 of the diagonal). That is no motion, not an infinite ratio."""
+    from conftest import ASSETS, asset
+    from real_mixes import ALL_MIXES
+    from skinmixer.pipeline import mix
+    models, actions = ALL_MIXES["anthro_fox"]
+    for spec in models.values():
+        asset(spec["path"][:-4])
+    r = mix({"models": {k: dict(v, path=str(ASSETS / v["path"])) for k, v in models.items()}, "actions": actions,
+             "animations": ["human:idle_root.001", "human:run_root.001"], "name": "anthro_fox"})
+    assert len(r.report["animations"]) == 2
+    for a in r.report["animations"]:
+        assert a["local_jitter_ratio"] <= 2 and np.isfinite(a["angular_jitter_ratio"]), a
+
+
 def test_feet_and_their_figures():
     """Contract 3's feet (issue 16): the sample humanoid's feet are its two lowest chain ends;
     the completed horse legs of the sample centaur slide in contact about as the human's own
