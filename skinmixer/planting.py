@@ -35,6 +35,7 @@ CONTACT = 0.01     # ... plus this share of the skeleton's height
 BLEND = 6          # frames over which a plant is blended in before a contact and out after it
 LEG = 0.15         # a plantable leg: its foot this share of the height under the joint two above it at rest
 REACH = 0.25       # a plant moves a foot at most this share of its leg's length from its frames' pose
+SOFT = 0.05        # a two-bone IK eases the last this share of a leg's reach (no knee lock and snap)
 TRAVEL = 0.1       # a root moving faster than this many leg lengths per second travels over the ground
 
 
@@ -83,10 +84,14 @@ def feet(skeleton, joints: np.ndarray, clips=()) -> np.ndarray:
     k = M[np.arange(len(M)), np.argmin(yv, axis=1)]
     cand = set(k[yv.min(axis=1) <= band].tolist()) if len(M) else set()
     cand = np.array(sorted(cand), dtype=np.int64)
-    # Legs come in pairs, left and right: a chain end on the body's midline is a tail (a
-    # dolphin's, posed upright for a mermaid, hangs lowest and sweeps the floor), no foot.
+    # Legs come in pairs, left and right, and so do the joints above each foot: a chain end
+    # on the body's midline is a tail (a dolphin's, posed upright for a mermaid, hangs lowest
+    # and sweeps the floor), and sided ends on a midline joint are its fins (the flukes).
+    # Feet hung straight off a root are IK targets, whose parent has no side.
     if len(cand):
-        cand = cand[sides(skeleton.names, pos, MIDLINE)[cand] != 0]
+        side = sides(skeleton.names, pos, MIDLINE)
+        up = par[cand]
+        cand = cand[(side[cand] != 0) & ((side[up] == side[cand]) | (par[np.maximum(up, 0)] < 0))]
     clips = [c for c in clips if c.tracks]
     if clips and len(cand):
         touching = []
@@ -241,7 +246,15 @@ def two_bone_ik(A: np.ndarray, B: np.ndarray, C: np.ndarray, P: np.ndarray,
     l1 = np.linalg.norm(B - A, axis=1)
     l2 = np.linalg.norm(C - B, axis=1)
     AP = P - A
-    d = np.clip(np.linalg.norm(AP, axis=1), np.abs(l1 - l2) * 1.001 + 1e-12, (l1 + l2) * 0.9999)
+    d = np.linalg.norm(AP, axis=1)
+    # Soft reach: past (1 - SOFT) of the leg's length the distance eases towards full
+    # extension instead of stopping at it. A knee's angle changes infinitely fast near a
+    # straight leg, so a hard stop locks the knee, then snaps it, from frame to frame.
+    full = l1 + l2
+    soft = SOFT * full
+    start = full - soft
+    eased = start + soft * (1 - np.exp(-(np.maximum(d, start) - start) / np.maximum(soft, 1e-300)))
+    d = np.clip(np.where(d > start, eased, d), np.abs(l1 - l2) * 1.001 + 1e-12, full * 0.9999)
     u = AP / np.maximum(np.linalg.norm(AP, axis=1, keepdims=True), 1e-300)
     n = np.cross(C - A, B - A) if normal is None else normal
     v = np.cross(n, u)

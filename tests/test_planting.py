@@ -6,7 +6,7 @@ import pytest
 from conftest import mixed, mixed_sample, real_mix
 from skinmixer.model import Clip, Skeleton, Track
 from skinmixer.planting import (clean_runs, contact_frames, feet, ground_velocity, plant_feet, plant_targets,
-                                rest_heights, two_bone_ik)
+                                rest_heights, two_bone_ik, SOFT)
 from skinmixer.skinning import global_transforms, local_poses
 from skinmixer.transforms import quat_normalize, trs_to_matrix
 
@@ -24,8 +24,12 @@ def test_two_bone_ik_reaches_keeps_lengths_and_plane():
     B = A + rng.normal(size=(T, 3))
     C = B + rng.normal(size=(T, 3))
     l1, l2 = np.linalg.norm(B - A, axis=1), np.linalg.norm(C - B, axis=1)
-    # Reachable targets: at a distance strictly between |l1 - l2| and l1 + l2 from the hip.
-    d = np.abs(l1 - l2) + (0.1 + 0.8 * rng.random(T)) * (l1 + l2 - np.abs(l1 - l2))
+    # Reachable targets: at a distance strictly between |l1 - l2| and the soft reach from the hip.
+    reach = (1 - SOFT) * (l1 + l2)
+    ok = reach > 1.2 * np.abs(l1 - l2)
+    A, B, C, l1, l2, reach = A[ok], B[ok], C[ok], l1[ok], l2[ok], reach[ok]
+    T = len(A)
+    d = np.abs(l1 - l2) + (0.1 + 0.8 * rng.random(T)) * (reach - np.abs(l1 - l2))
     u = rng.normal(size=(T, 3))
     P = A + d[:, None] * u / np.linalg.norm(u, axis=1, keepdims=True)
     R1, R2 = two_bone_ik(A, B, C, P)
@@ -42,6 +46,29 @@ def test_two_bone_ik_reaches_keeps_lengths_and_plane():
     foot = A + _rotate(R1, B - A) + _rotate(R2, _rotate(R1, C - B))
     to_far = (far - A) / np.linalg.norm(far - A, axis=1, keepdims=True)
     assert np.allclose(np.sum((foot - A) * to_far, axis=1), 0.9999 * (l1 + l2), rtol=1e-6)
+
+
+def test_two_bone_ik_eases_into_a_straight_leg():
+    """A target pulled from 90 % to 110 % of the leg's length: the foot follows, short of it
+    past the soft reach, and the knee straightens smoothly (no lock at full reach, then a snap)."""
+    A = np.zeros((201, 3))
+    B = np.tile([0.0, -0.5, 0.1], (201, 1))
+    C = np.tile([0.0, -1.0, 0.0], (201, 1))
+    full = 2 * np.linalg.norm(B[0] - A[0])
+    P = np.outer(np.linspace(0.9, 1.1, 201) * full, [0, -1.0, 0])
+    R1, R2 = two_bone_ik(A, B, C, P)
+    knee = A + _rotate(R1, B - A)
+    foot = knee + _rotate(R2, _rotate(R1, C - B))
+    reached = np.linalg.norm(foot - A, axis=1)
+    assert np.allclose(reached[P[:, 1] > -(1 - SOFT) * full], -P[P[:, 1] > -(1 - SOFT) * full, 1])
+    assert (np.diff(reached) > 0).all() and reached.max() < full
+    bend = np.degrees(np.arccos(np.clip(np.sum(_unit(knee - A) * _unit(foot - knee), axis=1), -1, 1)))
+    step = np.abs(np.diff(bend))
+    assert step.max() < 4 * np.median(step), (step.max(), np.median(step))
+
+
+def _unit(v):
+    return v / np.linalg.norm(v, axis=-1, keepdims=True)
 
 
 def test_contact_runs_and_targets():
@@ -100,10 +127,13 @@ def _swing(sk: Skeleton, T: int = 61):
 
 
 def test_feet_are_sided_chain_ends_and_no_fingers():
-    """A leg is named or placed left or right: a chain end on the midline is a tail (a
-    dolphin's, posed upright, sweeps the floor), and a chain ending in a finger is a hand."""
+    """A leg is named or placed left or right, and so is the joint above its foot: a chain
+    end on the midline is a tail (a dolphin's, posed upright, sweeps the floor), a sided end
+    on a midline joint a fin (its flukes), and a chain ending in a finger is a hand."""
     assert feet(_leg(), np.arange(4)).tolist() == [3]
     assert feet(_leg(("root", "tail1", "tail2", "tail3")), np.arange(4)).tolist() == []
+    assert feet(_leg(("root", "tail1", "tail2", "fluke.l")), np.arange(4)).tolist() == []
+    assert feet(_leg(("root", "tail1.l", "tail2.l", "fluke.l")), np.arange(4)).tolist() == [3]
     assert feet(_leg(("root", "palm.l", "ring1.l", "ring2.l")), np.arange(4)).tolist() == []
 
 
