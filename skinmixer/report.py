@@ -15,6 +15,7 @@ from .metrics.animation import (foot_figures, frozen_fraction, mesh_stretch, par
 from .metrics.intersection import intersection_parts, self_intersection
 from .metrics.guards import animation_warnings, contact_warnings, mesh_warnings, scale_warnings
 from .metrics.mesh import face_provenance
+from .transfer import weight_map
 from .model import Model
 
 # Up to this many output faces the report's two sections run side by side (see build_report).
@@ -152,7 +153,7 @@ def build_report(plan, surf, transferred, model: Model, timings: dict, cleared: 
     rec = plan.recipe
     preview = bool(surf.facts.get("preview"))
     inputs = {n: plan.models[n] for n in surf.models}
-    maps = {n: plan.bone_maps[n][0] for n in surf.models}
+    maps = {n: weight_map(plan, n) for n in surf.models}
     prov = _provenance(plan, surf, model)
     if preview or model.mesh.n_faces > CONCURRENT_FACES:
         mesh = mesh_section(plan, surf, model, prov)

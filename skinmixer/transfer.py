@@ -58,9 +58,42 @@ def remap_skin(skin: Skin, target: np.ndarray, n_joints: int) -> sp.csr_matrix:
     return Skin(target[skin.joints], skin.weights).sparse(n_joints)
 
 
+def weight_map(plan: Plan, model: str) -> np.ndarray:
+    """(J_i,) the output joint that takes the skin weights of each joint of input ``model``.
+
+    A joint in the output keeps its own (the bone map B_i there is exact). A joint left out
+    (removed, replaced, or off the donated part) hands its weights to the nearest joint of
+    its own tree that is in the output, not to the bone map's guess for it: that guess is
+    for matching poses (paper section 5), and it may be any joint of the other model - a
+    pole target, a weapon, a flipper - so the junction's skin, which interpolates the
+    inputs' weights next to the cut, would follow it. Ties go to the lower joint index; a
+    tree with no joint in the output keeps the bone map's guesses.
+    """
+    from scipy.sparse.csgraph import shortest_path
+    sk = plan.models[model].skeleton
+    target = plan.bone_maps[model][0].copy()
+    index = {n: j for j, n in enumerate(sk.names)}
+    inside = np.zeros(sk.n_joints, dtype=bool)
+    for origins in plan.origins:
+        for o in origins:
+            if o.model == model:
+                inside[index[o.joint]] = True
+    if inside.all() or not inside.any():
+        return target
+    child = np.nonzero(sk.parents >= 0)[0]
+    tree = sp.coo_matrix((np.ones(len(child)), (child, sk.parents[child])), shape=(sk.n_joints,) * 2).tocsr()
+    kept = np.nonzero(inside)[0]
+    hops = shortest_path(tree, directed=False, unweighted=True, indices=kept)       # (k, J)
+    near = np.argmin(hops, axis=0)                                                  # first of the nearest
+    reach = np.isfinite(hops[near, np.arange(sk.n_joints)])
+    out = ~inside & reach
+    target[out] = target[kept[near[out]]]
+    return target
+
+
 def remapped_weights(plan: Plan, model: str) -> sp.csr_matrix:
-    """(V_i, J_R) CSR weights of a source model through its bone map B_i."""
-    return remap_skin(plan.models[model].skin, plan.bone_maps[model][0], plan.skeleton.n_joints)
+    """(V_i, J_R) CSR weights of a source model through :func:`weight_map`."""
+    return remap_skin(plan.models[model].skin, weight_map(plan, model), plan.skeleton.n_joints)
 
 
 def cap_weights(W, k: int = MAX_INFLUENCES) -> Skin:

@@ -13,6 +13,7 @@ from skinmixer import save
 from skinmixer.gltf import read
 from skinmixer.metrics import model_mesh_metrics, weight_metrics
 from skinmixer.skinning import pose
+from skinmixer.transfer import weight_map
 
 SAMPLE_RECIPES = sorted(p.name[:-len(".mix.json")] for p in (ROOT / "sample_assets").glob("*.mix.json"))
 CASES = ([pytest.param(f"real:{n}", marks=pytest.mark.slow) for n in sorted(REAL_MIXES)]
@@ -76,7 +77,7 @@ def test_report_figures_hold_on_the_written_file_and_match_the_stage(written):
     assert m["loops_paired"] + m["holes_opened"] >= m["loops_cut"]
     assert m["vertices"] == len(s.positions) and m["faces"] == len(s.triangles)
     # Weights, on the file: float32 rounding only.
-    w = weight_metrics(back, {n: plan.models[n] for n in s.models}, {n: plan.bone_maps[n][0] for n in s.models})
+    w = weight_metrics(back, {n: plan.models[n] for n in s.models}, {n: weight_map(plan, n) for n in s.models})
     assert w["max_influences"] == r.report["weights"]["max_influences"] <= 4
     assert w["preserved_weight_l1"] < 1e-6
 

@@ -53,6 +53,44 @@ def test_no_vertex_is_weighted_only_to_far_joints(result):
     assert bad.mean() < 0.01, bad.sum()
 
 
+def test_left_out_joints_hand_their_weights_to_the_nearest_kept_joint(result):
+    """Every input joint not in the output (removed, replaced, off the donated part) skins
+    with the output joint of its nearest joint in the output, never with the bone map's
+    guess: the mermaid's fish head had gone to the human's pole target."""
+    from skinmixer.transfer import weight_map
+    plan = result.plan
+    for name, m in plan.models.items():
+        sk = m.skeleton
+        inside = {sk.names.index(o.joint) for origins in plan.origins for o in origins if o.model == name}
+        target = weight_map(plan, name)
+        kept_targets = {int(plan.bone_maps[name][0][j]) for j in inside}
+        for j in range(sk.n_joints):
+            if j in inside:
+                assert target[j] == plan.bone_maps[name][0][j]
+            elif inside:
+                assert int(target[j]) in kept_targets, (name, sk.names[j], plan.skeleton.names[target[j]])
+
+
+@pytest.mark.slow
+def test_the_mermaid_tail_skin_follows_no_helper():
+    """The game mermaid (a dolphin's tail on a humanoid with its legs removed): no vertex is
+    weighted to an IK helper (a pole target), and the human's Death clip
+    stretches its skin no more than 1.4x (2.0 when the junction took the cut-off fish head's
+    weights through the bone map, onto the human's pole target)."""
+    from conftest import mixed_still
+    from real_mixes import GAME_MIXES
+    from skinmixer.joint_names import role
+    from skinmixer.metrics.animation import mesh_stretch
+    r = mixed_still("mermaid")
+    names = r.model.skeleton.names
+    used = np.unique(r.model.skin.joints[r.model.skin.weights > 0])
+    assert not [names[j] for j in used if role(names[j]) == "helper"]
+    models, actions = GAME_MIXES["mermaid"]
+    full = mix({"models": {k: dict(v, path=str(ASSETS / v["path"])) for k, v in models.items()}, "actions": actions,
+                "animations": ["hum:CharacterArmature|Death"], "name": "mermaid"})
+    assert mesh_stretch(full.model, full.model.clips[0]) < 1.4
+
+
 def test_rest_pose_is_the_mesh_and_far_field_is_exact(result):
     m = result.model
     diag = np.linalg.norm(np.ptp(m.mesh.positions, axis=0))

@@ -7,10 +7,11 @@ import numpy as np
 from conftest import mixed_sample
 from skinmixer.metrics.weights import weight_metrics
 from skinmixer.model import Skin
+from skinmixer.transfer import weight_map
 
 
 def _inputs(r):
-    return {n: r.plan.models[n] for n in r.surface.models}, {n: r.plan.bone_maps[n][0] for n in r.surface.models}
+    return {n: r.plan.models[n] for n in r.surface.models}, {n: weight_map(r.plan, n) for n in r.surface.models}
 
 
 def test_preserved_weights_are_the_sources():
