@@ -131,23 +131,25 @@ class _Candidates:
         self.next = np.concatenate([_window_index(len(c), lp)[:, 3] + s for c, lp, s in
                                     zip(self.local, self.loop, np.cumsum([0] + [len(c) for c in self.local])[:-1])])
 
-    def activity(self, joints: np.ndarray) -> np.ndarray:
+    def activity(self, joints: np.ndarray, span: int = ACTIVITY_SPAN) -> np.ndarray:
         """(N,) how active ``joints`` (n,) of this model are in each candidate frame: their mean
         angular speed towards the frame the clip plays next, over its mean on all frames
         (1: as active as usual for this model, 0: still). The mean, not the median: a model
         with a long idle clip has a median speed near zero."""
-        key = np.asarray(joints).tobytes()
+        key = (np.asarray(joints).tobytes(), span)
         if key in self._activity:
             return self._activity[key]
         mine = self.all_local[:, joints]
-        speed = _angular_speed(mine, mine[self.next])
-        # Averaged over the frames the clip plays next: a part is judged by the motion it
-        # starts, not by one frame (a walk passes through slow frames).
-        total, c = speed.copy(), np.arange(len(speed))
-        for _ in range(ACTIVITY_SPAN - 1):
+        raw = _angular_speed(mine, mine[self.next])
+        # Averaged over the ``span`` frames the clip plays next (no more than the clip being
+        # completed lasts: an 8-frame jump must not start on a still pose that moves later):
+        # a part is judged by the motion it starts, not by one frame (a walk passes through
+        # slow frames).
+        total, c = raw.copy(), np.arange(len(raw))
+        for _ in range(span - 1):
             c = self.next[c]
-            total += speed[c]
-        speed = total / ACTIVITY_SPAN
+            total += raw[c]
+        speed = total / span
         self._activity[key] = speed / max(float(speed.mean()), 1e-6)
         return self._activity[key]
 
@@ -334,6 +336,7 @@ def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps) ->
     target_g, w_i = _mapped_globals(local_i, tgt, cf, sk_r)
     opt = plan.recipe.completion
     drive = None
+    span = max(1, min(ACTIVITY_SPAN, len(times)))       # activity over no more than the clip lasts
     if opt.activity > 0:
         # The driver's activity in each frame against its model's usual (all its clips).
         if model_name not in candidates:
@@ -346,8 +349,8 @@ def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps) ->
         drive = _angular_speed(local_i[:, js], local_i[nxt][:, js])
         drive[-1] = drive[-2] if len(drive) > 1 else drive[-1]      # the last frame has no next
         # The same span as the candidates', centred.
-        k = np.ones(ACTIVITY_SPAN) / ACTIVITY_SPAN
-        drive = np.convolve(np.pad(drive, ACTIVITY_SPAN // 2, mode="edge"), k, mode="valid")[:len(times)]
+        k = np.ones(span) / span
+        drive = np.convolve(np.pad(drive, span // 2, mode="edge"), k, mode="valid")[:len(times)]
         drive = drive / max(usual, 1e-6)
     out, ground, most = [], None, 0
     scale = max(1.0, float(np.abs(sk_r.translations).max()))
@@ -361,7 +364,7 @@ def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps) ->
         if legs and ("legs", m) not in candidates:
             candidates[("legs", m)] = _Candidates(plan, m, fps, GAIT_RATES, base=candidates[m])
         cand = candidates[("legs", m) if legs else m]
-        act = (drive, cand.activity(jm), opt.activity) if drive is not None else None
+        act = (drive, cand.activity(jm, span), opt.activity) if drive is not None else None
         gait = None
         if legs:
             # A candidate striding on the driver's treadmill (issue 16): the same ground

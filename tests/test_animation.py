@@ -213,3 +213,20 @@ def test_translation_keyed_joints_are_completed():
     assert span.max() <= 1.05 * own.max() and span.min() >= 0.95 * own.min(), (span.min(), span.max(), own.min(), own.max())
     rep = r.report["animations"][0]
     assert rep["far_field_error"] < 1e-5 and rep["mesh_stretch"] < 2.0 and rep["frozen_fraction"] < 0.5
+
+
+@pytest.mark.slow
+def test_a_short_clip_weighs_the_activity_it_plays():
+    """An 8-frame jump of the human under a fox's head (anthro_fox): candidate frames are judged
+    by their motion over the frames the clip lasts, not over the next 15. Before, frame 73 of
+    the fox's Survey counted as active for the motion starting at frame 81, and the head was
+    held still through the whole jump."""
+    from conftest import ASSETS, asset
+    from real_mixes import ALL_MIXES
+    models, actions = ALL_MIXES["anthro_fox"]
+    asset("fox")
+    r = mix({"models": {k: dict(v, path=str(ASSETS / v["path"])) for k, v in models.items()}, "actions": actions,
+             "animations": ["human:air_jump_root.001"], "name": "t"})
+    (a,) = r.report["animations"]
+    assert a["frames"] <= 10 and a["driver_activity"] > 1
+    assert a["frozen_fraction"] < 0.6 and a["activity_ratio"] > 0.1, a
