@@ -199,8 +199,11 @@ def _crossfade(frames: np.ndarray, path: np.ndarray, jumps) -> np.ndarray:
     return r
 
 
-def transfer_clip(plan: Plan, model_name: str, clip: Clip, fps: int = FPS, candidates: dict | None = None) -> Clip:
-    """One output clip driven by ``clip`` of input ``model_name`` (see the module docstring)."""
+def transfer_clip(plan: Plan, model_name: str, clip: Clip, fps: int = FPS, candidates: dict | None = None,
+                  body=None) -> Clip:
+    """One output clip driven by ``clip`` of input ``model_name`` (see the module docstring);
+    ``body``: the output at rest (:class:`~skinmixer.burial.RestBody`), for the frame cost of
+    burying a completed part."""
     sk_r = plan.skeleton
     src = plan.models[model_name]
     times = frame_times(clip, fps)
@@ -250,7 +253,7 @@ def transfer_clip(plan: Plan, model_name: str, clip: Clip, fps: int = FPS, candi
         if scaled[k]:
             tracks.append(Track(k, "scale", times.copy(), s[:, k]))
     completed, ground = _completed_tracks(plan, model_name, clip, times, driver,
-                                          candidates if candidates is not None else {}, fps)
+                                          candidates if candidates is not None else {}, fps, body)
     opt = plan.recipe.completion
     if opt.travel > 0:
         _carry_travel(sk_r, completed, driven, src.skeleton, G, times, opt.travel)
@@ -316,7 +319,8 @@ def _carry_travel(sk_r, tracks: list[Track], driven: np.ndarray, src_skeleton, G
             tracks.append(Track(int(k), "translation", times.copy(), sk_r.translations[k] + weight * d))
 
 
-def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps) -> tuple[list[Track], np.ndarray | None]:
+def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps,
+                      body=None) -> tuple[list[Track], np.ndarray | None]:
     """Rotation tracks (and translation tracks where the source keys translations) of the
     joints no input of this clip drives, from chosen keyframes; and (T, 3) the treadmill the
     completed legs stride on along the chosen frames (None without completed legs)."""
@@ -374,13 +378,22 @@ def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps) ->
             off = np.linalg.norm(cand.ground - v, axis=1) / np.maximum(np.maximum(cand.speed, np.linalg.norm(v)),
                                                                        STANDING * cand.height)
             gait = opt.gait * np.minimum(off, 1.0)
+        rk, rp = _bind_rotations(sk_r, ks)
+        cost = gait
+        if body is not None and opt.burial > 0:
+            # Each candidate frame's pose of the part against the body at rest, once per model.
+            key = ("burial", m, legs)
+            if key not in candidates:
+                buried = body.cost(m, ks, quat_mul(rp * [-1, -1, -1, 1], quat_mul(cand.all_local[:, jm], rk)))
+                candidates[key] = None if buried is None else opt.burial * buried
+            if candidates[key] is not None:
+                cost = candidates[key] if cost is None else cost + candidates[key]
         path, _ = choose_keyframes(target_g, _loops(local_i), cand.mapped, cand.loop, w_i * cand.weight,
-                                   window=opt.window, jump_cost=opt.jump_cost, activity=act, gait=gait)
+                                   window=opt.window, jump_cost=opt.jump_cost, activity=act, cost=cost)
         follow = cand.follow_path(path, opt.crossfade)
         if n_feet > most:
             most, ground = n_feet, _smooth_linear(_crossfade_shift(cand.ground[:, None], path, follow))[:, 0]
         rw = _crossfade(cand.all_local[:, jm], path, follow)
-        rk, rp = _bind_rotations(sk_r, ks)
         r = _smooth(quat_normalize(quat_mul(rp * [-1, -1, -1, 1], quat_mul(rw, rk))))
         # A translation-keyed (IK-style) joint - a foot target off the root, a hip bob - takes
         # its keyframe's offset too, or limbs stretch between a moved knee and a foot at rest.
@@ -420,8 +433,9 @@ def carry_morph_tracks(clips: list[Clip], plan: Plan, morph_index: dict) -> None
             clip.morph_tracks.append(MorphTrack(targets, mt.times.copy(), values, mt.interpolation))
 
 
-def complete_animations(plan: Plan, fps: int = FPS) -> list[Clip]:
-    """Output clips for the recipe's ``animations`` selection (``"all"``, ``"none"`` or a list)."""
+def complete_animations(plan: Plan, fps: int = FPS, body=None) -> list[Clip]:
+    """Output clips for the recipe's ``animations`` selection (``"all"``, ``"none"`` or a list);
+    ``body`` as :func:`transfer_clip`'s."""
     sel = plan.recipe.animations
     out = []
     candidates: dict = {}
@@ -432,7 +446,7 @@ def complete_animations(plan: Plan, fps: int = FPS) -> list[Clip]:
                 continue
             if sel != "all" and (name, clip.name) not in sel:
                 continue
-            out.append(transfer_clip(plan, name, clip, fps, candidates))
+            out.append(transfer_clip(plan, name, clip, fps, candidates, body))
     return out
 
 
@@ -527,7 +541,7 @@ def _loops(local: np.ndarray) -> bool:
 
 def choose_keyframes(target_g: np.ndarray, target_loop: bool, cand_g: list[np.ndarray], cand_loop: list[bool],
                      weight: np.ndarray, window: tuple[float, float] = WINDOW,
-                     jump_cost: float = JUMP_COST, activity=None, gait=None) -> tuple[np.ndarray, np.ndarray]:
+                     jump_cost: float = JUMP_COST, activity=None, cost=None) -> tuple[np.ndarray, np.ndarray]:
     """Pick one candidate frame per target frame.
 
     Parameters
@@ -541,8 +555,9 @@ def choose_keyframes(target_g: np.ndarray, target_loop: bool, cand_g: list[np.nd
         part's per candidate frame, weight): both relative to their models' means; a
         still candidate frame (under ``STILL``) costs ``weight`` where the driver moves (over
         ``MOVING``): a moving driver gets a moving part, not a statue (issue 15)
-    gait : optional (C,) cost of each candidate frame, taken from every target frame: legs
-        whose clip strides at another ground speed than the driver's (issue 16)
+    cost : optional (C,) cost of each candidate frame, taken from every target frame: legs
+        whose clip strides at another ground speed than the driver's, a pose that buries the
+        part in the body (issue 16)
 
     Returns
     -------
@@ -564,8 +579,8 @@ def choose_keyframes(target_g: np.ndarray, target_loop: bool, cand_g: list[np.nd
         # Only stillness under a moving driver costs: an active part is not pushed to match
         # the driver's every change (short active clips would then be jumped between).
         scores -= lam * ((drive[:, None] >= MOVING) & (part[None, :] < STILL))
-    if gait is not None:
-        scores -= gait[None, :]
+    if cost is not None:
+        scores -= cost[None, :]
     # Viterbi: following the candidate's own next frame is free, any other move costs jump_cost.
     # The last frame of a clip that does not loop has no next frame: holding it is a jump
     # like any other, or a completed part parks there for the rest of the clip (issue 15).

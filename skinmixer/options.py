@@ -113,6 +113,9 @@ class Completion:
                                       "gets standing legs, a running one a run")
     travel: float = _opt(0.0, 0.0, 1.0, "how much of the driver's root motion over the ground (horizontal) a "
                                         "completed output root takes: a rider's dash carries its body (issue 16)")
+    burial: float = _opt(1.0, 0.0, 10.0, "cost of a candidate frame that buries the completed part in the rest "
+                                          "of the body at rest: this times the share of its area newly inside "
+                                          "(issue 16; 0: none)")
     clearance: float = _opt(0.0, 0.0, 45.0, "largest turn, in degrees, at a fused joint that lifts one part "
                                              "out of another where a clip makes them intersect (issue 16); 0: "
                                              "no correction", unit="degrees")

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from .animation import carry_morph_tracks, check_budget, complete_animations
+from .burial import RestBody
 from .clearance import clear_intersections
 from .errors import GltfError
 from .outputs import stop_if_signalled
@@ -144,10 +145,14 @@ def mix(recipe, stage=None, preview: bool = False, progress=None) -> Result:
     tr = transfer(plan, surf)
     done("weights", t)
     t = time.perf_counter()
-    clips = complete_animations(plan)
-    carry_morph_tracks(clips, plan, tr.morph_index)
     mesh = Mesh(surf.positions, surf.triangles, tr.face_material, tr.normals, tr.uvs, tr.colors, tr.morph_targets)
-    model = Model(rec.name, mesh, plan.skeleton, tr.skin, clips, tr.materials)
+    model = Model(rec.name, mesh, plan.skeleton, tr.skin, [], tr.materials)
+    body = None
+    if rec.completion.burial > 0 and not preview and rec.animations != "none":
+        body = RestBody(model, surf.face_model, surf.models)
+    clips = complete_animations(plan, body=body)
+    carry_morph_tracks(clips, plan, tr.morph_index)
+    model.clips = clips
     cleared = {}
     if clips and not preview:
         cleared = clear_intersections(model, surf.face_model, _parts_below(plan), rec.completion.clearance)

@@ -14,7 +14,7 @@ LAYERS = [
     {"gltf", "geometry"},                                                  # file format, pure geometry
     {"skinning", "textures"},                                              # evaluation of a model
     {"normalize", "recipe"},
-    {"posing", "contact", "planting", "secondary"},
+    {"posing", "contact", "planting", "secondary", "burial"},
     {"plan"},                                                              # the stages
     {"fusion", "animation"},
     {"transfer", "placement"},
