@@ -12,6 +12,11 @@ from __future__ import annotations
 class SkinmixerError(Exception):
     """Base class of every error that bad input or bad usage can cause."""
 
+    def __reduce__(self):
+        # Rebuilt from the constructor's own arguments, so the error crosses a process
+        # boundary (a pool of mixes) as itself, not as a failure to unpickle it.
+        return self.__class__, getattr(self, "_args", self.args)
+
 
 class GltfError(SkinmixerError):
     """A glTF / glb file is malformed, unsupported, or not a rigged model.
@@ -27,6 +32,7 @@ class GltfError(SkinmixerError):
     """
 
     def __init__(self, path: str, pointer: str, message: str):
+        self._args = (path, pointer, message)
         self.path = str(path)
         self.pointer = pointer
         self.detail = message

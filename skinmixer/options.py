@@ -105,7 +105,7 @@ class Completion:
                                             "(0: the paper's per-frame argmax)")
     crossfade: int = _opt(6, 0, 60, "frames over which each remaining jump between keyframes is blended",
                           kind="int", unit="frames")
-    activity: float = _opt(0.2, 0.0, 10.0, "cost of a still completed part (angular speed under 1/4 of its "
+    activity: float = _opt(0.2, 0.0, 10.0, "cost of a still completed part (angular speed under 0.4 of its "
                                             "model's mean) while the driver moves (over 1/2 of its own): 0 is "
                                             "the paper's score")
     gait: float = _opt(0.3, 0.0, 10.0, "cost of completed legs whose clip strides at another ground speed than "

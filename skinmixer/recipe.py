@@ -28,6 +28,7 @@ class RecipeError(SkinmixerError):
     """A recipe is malformed or does not fit its models."""
 
     def __init__(self, where: str, field_: str, message: str):
+        self._args = (where, field_, message)
         self.field = field_
         super().__init__(f"{where}: {field_}: {message}" if field_ else f"{where}: {message}")
 

@@ -150,3 +150,15 @@ def test_every_option_and_key_is_documented():
                 "include_parent", "blend", "replace", "attach", "remove", "detach"):
         assert f"`{key}`" in doc, key
     assert "docs/recipes.md" in (ROOT / "README.md").read_text()
+
+
+def test_input_errors_cross_a_process_boundary():
+    """A mix run in a process pool raises its input error in the parent as itself: the errors
+    pickle (an error that does not breaks the pool instead)."""
+    import pickle
+    from skinmixer.errors import GltfError, UnsupportedError
+    from skinmixer.recipe import RecipeError
+    for e in (RecipeError("x.mix.json", "actions[0].target", "no such joint"), GltfError("a.glb", "accessors[3]", "bad"),
+              UnsupportedError("a.glb", "", "Draco compression")):
+        back = pickle.loads(pickle.dumps(e))
+        assert type(back) is type(e) and str(back) == str(e) and back.__dict__ == e.__dict__
