@@ -23,7 +23,7 @@ from scipy.spatial import cKDTree
 from .geometry import native
 from .geometry.edges import unique_ids
 from .model import Model, Skin
-from .skinning import lbs_many, tree_products
+from .skinning import lbs_many, tree_products, with_ancestors
 from .transforms import trs_to_matrix
 
 QUERY = 300          # faces of a part tried per candidate frame, at most
@@ -96,15 +96,7 @@ class RestBody:
         verts = unique_ids(corners)
         where = np.searchsorted(verts, corners)
         # Forward kinematics of the joints these vertices use and their ancestors only.
-        need = np.zeros(sk.n_joints, dtype=bool)
-        for j in unique_ids(skin.joints[verts][skin.weights[verts] > 0]):
-            while j >= 0 and not need[j]:
-                need[j] = True
-                j = sk.parents[j]
-        sub = np.nonzero(need)[0]
-        at = -np.ones(sk.n_joints, dtype=np.int64)
-        at[sub] = np.arange(len(sub))
-        parents = np.where(sk.parents[sub] >= 0, at[np.maximum(sk.parents[sub], 0)], -1)
+        sub, at, parents = with_ancestors(sk.parents, unique_ids(skin.joints[verts][skin.weights[verts] > 0]))
         moved = np.isin(joints, sub)
         local_skin = Skin(at[skin.joints[verts]].clip(0), np.where(at[skin.joints[verts]] >= 0, skin.weights[verts], 0.0))
         inv_bind = np.linalg.inv(sk.bind_matrices[sub])

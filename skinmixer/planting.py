@@ -23,7 +23,7 @@ import numpy as np
 
 from .joint_names import role, sides
 from .model import Clip
-from .skinning import local_poses, tree_products
+from .skinning import local_poses, tree_products, with_ancestors
 from .transforms import continuous_signs, matrix_to_quat, quat_conj, quat_mul, quat_normalize, trs_to_matrix
 
 FOOT_BAND = 0.15   # a foot is a chain end within this share of the skeleton's height from its lowest joint, ...
@@ -107,16 +107,8 @@ def feet(skeleton, joints: np.ndarray, clips=()) -> np.ndarray:
 def _globals(skeleton, clip: Clip | None, times: np.ndarray, joints: np.ndarray) -> np.ndarray:
     """(T, n, 4, 4) global transforms of ``joints`` (n,) only: forward kinematics over them and
     their ancestors (a 3,000-joint rig's feet cost their legs, not the whole tree)."""
-    need = np.zeros(skeleton.n_joints, dtype=bool)
-    for j in np.asarray(joints, dtype=np.int64):
-        while j >= 0 and not need[j]:
-            need[j] = True
-            j = skeleton.parents[j]
-    sub = np.nonzero(need)[0]
-    remap = -np.ones(skeleton.n_joints, dtype=np.int64)
-    remap[sub] = np.arange(len(sub))
+    sub, remap, parents = with_ancestors(skeleton.parents, joints)
     T, R, S = local_poses(skeleton, clip, times)
-    parents = np.where(skeleton.parents[sub] >= 0, remap[np.maximum(skeleton.parents[sub], 0)], -1)
     G = tree_products(parents, trs_to_matrix(T[:, sub], R[:, sub], S[:, sub]), np.matmul, item_dims=2)
     return G[:, remap[np.asarray(joints, dtype=np.int64)]]
 

@@ -53,6 +53,26 @@ def global_transforms(skeleton: Skeleton, T: np.ndarray, R: np.ndarray, S: np.nd
     return tree_products(skeleton.parents, trs_to_matrix(T, R, S), np.matmul, item_dims=2)
 
 
+def with_ancestors(parents: np.ndarray, joints) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The smallest tree holding ``joints`` and all their ancestors, for forward kinematics
+    over a part of a big rig (its feet cost their legs, not 3,000 joints).
+
+    Returns
+    -------
+    sub : (s,) the joints of that tree, ascending (parents before children); at : (J,) each
+    joint's index in ``sub`` (-1 outside it); sub_parents : (s,) parents within ``sub``
+    """
+    need = np.zeros(len(parents), dtype=bool)
+    for j in np.asarray(joints, dtype=np.int64):
+        while j >= 0 and not need[j]:
+            need[j] = True
+            j = parents[j]
+    sub = np.nonzero(need)[0]
+    at = -np.ones(len(parents), dtype=np.int64)
+    at[sub] = np.arange(len(sub))
+    return sub, at, np.where(parents[sub] >= 0, at[np.maximum(parents[sub], 0)], -1)
+
+
 def tree_products(parents: np.ndarray, local: np.ndarray, mul, item_dims: int) -> np.ndarray:
     """Root-to-joint products ``local[root] * ... * local[parent] * local[j]`` for every joint.
 
