@@ -95,6 +95,14 @@ class _Candidates:
         # lends its clips as they are: a 3,000-joint rig is not mapped twice).
         self.clip_ground = base.clip_ground if base is not None else \
             [ground_velocity(m.skeleton, c, frame_times(c, fps)) for c in m.clips]
+        # With ``completion.mean_pose``, poses are compared as turns from the model's mean pose
+        # over its clips, not from its rest pose: rigs of different rest conventions (a T-pose
+        # robot, an A-pose human) standing alike then match, where offsets from rest paired a
+        # robot's idle with the first frames of a human's landing, replayed every 6 frames.
+        w = plan.recipe.completion.mean_pose
+        first = [_rotations(m, c, frame_times(c, fps)) for c in m.clips] if base is None and w > 0 else None
+        self.mean = base.mean if base is not None else None if w <= 0 else \
+            slerp(np.array([0.0, 0, 0, 1]), mean_rotations(first, m.skeleton.n_joints), np.array(w))
         for rate in rates:
             for i, c in enumerate(m.clips):
                 # A clip played ``rate`` times faster: legs that stride at another speed (issue 16);
@@ -107,8 +115,8 @@ class _Candidates:
                     self.weight = base.weight
                 else:
                     times = frame_times(c, fps / rate)
-                    loc = _rotations(m, c, times)
-                    g, self.weight = _mapped_globals(loc, target, conf, plan.skeleton)
+                    loc = first[i] if rate == 1.0 and first is not None else _rotations(m, c, times)
+                    g, self.weight = _mapped_globals(turned_from(loc, self.mean), target, conf, plan.skeleton)
                     lp, sh = _loops(loc), _shifts(m, c, times)
                 self.local.append(loc)
                 self.mapped.append(g)
@@ -337,15 +345,18 @@ def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps,
         return [], None
     local_i = _rotations(src, clip, times)
     tgt, cf = plan.bone_maps[model_name]
-    target_g, w_i = _mapped_globals(local_i, tgt, cf, sk_r)
     opt = plan.recipe.completion
+    own = None
+    if opt.activity > 0 or opt.mean_pose > 0:
+        # The driver's own model's frames: its usual activity, its mean pose.
+        if model_name not in candidates:
+            candidates[model_name] = _Candidates(plan, model_name, fps)
+        own = candidates[model_name]
+    target_g, w_i = _mapped_globals(turned_from(local_i, None if own is None else own.mean), tgt, cf, sk_r)
     drive = None
     span = max(1, min(ACTIVITY_SPAN, len(times)))       # activity over no more than the clip lasts
     if opt.activity > 0:
         # The driver's activity in each frame against its model's usual (all its clips).
-        if model_name not in candidates:
-            candidates[model_name] = _Candidates(plan, model_name, fps)
-        own = candidates[model_name]
         js = np.unique(driver[driver >= 0])
         nxt = np.minimum(np.arange(len(times)) + 1, len(times) - 1)
         mine = own.all_local[:, js]
@@ -505,6 +516,24 @@ def _smooth_linear(x: np.ndarray, passes: int = 2) -> np.ndarray:
             break
         x[1:-1] = 0.25 * x[:-2] + 0.5 * x[1:-1] + 0.25 * x[2:]
     return x
+
+
+def mean_rotations(clips: list[np.ndarray], n_joints: int) -> np.ndarray:
+    """(J, 4) each joint's mean rotation over the frames of ``clips`` (each (F, J, 4)): the
+    sign-aligned average, normalized; identity without frames."""
+    if not clips:
+        return np.tile([0.0, 0, 0, 1], (n_joints, 1))
+    q = np.concatenate(clips)
+    q = q * np.where(q[..., 3:] < 0, -1.0, 1.0)
+    m = q.mean(axis=0)
+    n = np.linalg.norm(m, axis=-1, keepdims=True)
+    return np.where(n > 1e-9, m / np.where(n > 1e-9, n, 1.0), [0.0, 0, 0, 1])
+
+
+def turned_from(local: np.ndarray, mean: np.ndarray | None) -> np.ndarray:
+    """(F, J, 4) rotations ``local`` as turns from ``mean`` (J, 4): local * mean^-1 (``local``
+    itself for None: the rest pose)."""
+    return local if mean is None else quat_normalize(quat_mul(local, mean[None] * [-1, -1, -1, 1]))
 
 
 def _mapped_globals(local: np.ndarray, target: np.ndarray, conf: np.ndarray, sk_r) -> tuple[np.ndarray, np.ndarray]:

@@ -230,3 +230,30 @@ def test_a_short_clip_weighs_the_activity_it_plays():
     (a,) = r.report["animations"]
     assert a["frames"] <= 10 and a["driver_activity"] > 1
     assert a["frozen_fraction"] < 0.6 and a["activity_ratio"] > 0.1, a
+
+
+def test_poses_are_compared_as_turns_from_each_rigs_mean_pose():
+    """Two rigs of different rest conventions: one holds its arm at 90 degrees from its rest
+    in every frame (its rest is a T-pose, it idles arms down), the other idles at its rest. As
+    turns from each model's mean pose their idles are alike; as turns from rest they are not."""
+    from skinmixer.animation import mean_rotations, turned_from
+    down = _z(np.full(20, np.pi / 2))[:, 0]                 # (20, 4): the T-pose rig's idle arm
+    sway = _z(0.05 * np.sin(np.arange(20) / 3.0))[:, 0]     # the A-pose rig's, near its rest
+    a = turned_from(np.stack([down], axis=1), mean_rotations([np.stack([down], axis=1)], 1))
+    b = turned_from(np.stack([sway], axis=1), mean_rotations([np.stack([sway], axis=1)], 1))
+    assert np.abs(np.sum(a * b, axis=-1)).min() > 0.99      # alike, once centred
+    assert np.abs(np.sum(down * sway, axis=-1)).max() < 0.75
+    assert np.allclose(mean_rotations([], 3), [[0, 0, 0, 1.0]] * 3)
+
+
+@pytest.mark.slow
+def test_a_robot_idle_gets_a_standing_human_body():
+    """robot_arm (a robot's arm on mannequiny) under the robot's Idle, with
+    ``completion.mean_pose`` 1: the human body is completed from mannequiny's idle, not from
+    the first frames of its landing replayed every 6 frames (the robot's T-pose rest against
+    the human's A-pose), so its legs stand. With the default (poses from rest) they slide."""
+    from conftest import real_mix
+    recipe = dict(real_mix("robot_arm"), animations=["robot:Idle"])
+    (a,) = mix(dict(recipe, completion={"mean_pose": 1.0})).report["animations"]
+    (b,) = mix(recipe).report["animations"]
+    assert abs(a["foot_slide"]) <= 0.1 < abs(b["foot_slide"]), (a, b)
