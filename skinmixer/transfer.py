@@ -69,7 +69,6 @@ def weight_map(plan: Plan, model: str) -> np.ndarray:
     inputs' weights next to the cut, would follow it. Ties go to the lower joint index; a
     tree with no joint in the output keeps the bone map's guesses.
     """
-    from scipy.sparse.csgraph import shortest_path
     sk = plan.models[model].skeleton
     target = plan.bone_maps[model][0].copy()
     index = {n: j for j, n in enumerate(sk.names)}
@@ -80,14 +79,25 @@ def weight_map(plan: Plan, model: str) -> np.ndarray:
                 inside[index[o.joint]] = True
     if inside.all() or not inside.any():
         return target
-    child = np.nonzero(sk.parents >= 0)[0]
-    tree = sp.coo_matrix((np.ones(len(child)), (child, sk.parents[child])), shape=(sk.n_joints,) * 2).tocsr()
-    kept = np.nonzero(inside)[0]
-    hops = shortest_path(tree, directed=False, unweighted=True, indices=kept)       # (k, J)
-    near = np.argmin(hops, axis=0)                                                  # first of the nearest
-    reach = np.isfinite(hops[near, np.arange(sk.n_joints)])
-    out = ~inside & reach
-    target[out] = target[kept[near[out]]]
+    # Breadth-first from every kept joint at once, one layer of the tree per pass: a joint
+    # reached takes the lowest kept joint among its reached neighbours' (so, of its nearest
+    # kept joints, the lowest). Linear per layer, with no kept x joints distance table.
+    J = sk.n_joints
+    par = sk.parents
+    up = np.maximum(par, 0)
+    child = np.nonzero(par >= 0)[0]
+    nearest = np.where(inside, np.arange(J), -1)
+    while True:
+        open_ = nearest < 0
+        best = np.where(open_ & (par >= 0) & (nearest[up] >= 0), nearest[up], J)
+        ready = child[(nearest[child] >= 0) & open_[par[child]]]
+        np.minimum.at(best, par[ready], nearest[ready])
+        reached = open_ & (best < J)
+        if not reached.any():
+            break
+        nearest[reached] = best[reached]
+    out = ~inside & (nearest >= 0)
+    target[out] = target[nearest[out]]
     return target
 
 

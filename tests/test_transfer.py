@@ -150,3 +150,38 @@ def test_morph_targets_survive_a_mix(tmp_path):
     write(r.model, tmp_path / "rh.glb")
     from conftest import assert_valid
     assert_valid(tmp_path / "rh.glb")
+
+
+def test_weight_map_takes_the_lowest_of_the_nearest_kept_joints():
+    """weight_map on random trees against the brute force: each left-out joint takes the
+    target of its nearest kept joint in tree hops, the lowest index on a tie; a joint cut off
+    from every kept one keeps the bone map's guess."""
+    from types import SimpleNamespace
+    from skinmixer.transfer import weight_map
+    rng = np.random.default_rng(5)
+    for trial in range(30):
+        J = int(rng.integers(2, 40))
+        parents = np.array([-1] + [int(rng.integers(0, j)) if rng.random() > 0.1 else -1 for j in range(1, J)])
+        inside = rng.random(J) < 0.3
+        inside[int(rng.integers(J))] = True
+        names = [f"j{j}" for j in range(J)]
+        guess = rng.integers(0, 100, J)
+        origins = [[SimpleNamespace(model="m", joint=names[j])] for j in np.nonzero(inside)[0]]
+        plan = SimpleNamespace(models={"m": SimpleNamespace(skeleton=SimpleNamespace(names=names, parents=parents,
+                                                                                     n_joints=J))},
+                               bone_maps={"m": (guess, np.ones(J))}, origins=origins)
+        adj = [set() for _ in range(J)]
+        for j, p in enumerate(parents):
+            if p >= 0:
+                adj[j].add(int(p))
+                adj[p].add(j)
+        want = guess.copy()
+        for j in np.nonzero(~inside)[0]:
+            frontier, seen = {int(j)}, {int(j)}
+            while frontier and not any(inside[k] for k in frontier):
+                frontier = {n for k in frontier for n in adj[k]} - seen
+                seen |= frontier
+            hit = sorted(k for k in frontier if inside[k])
+            if hit:
+                want[j] = guess[hit[0]]
+        assert np.array_equal(weight_map(plan, "m"), want), trial
