@@ -140,6 +140,7 @@ def mix(recipe, stage=None, preview: bool = False, progress=None) -> Result:
     surf = surface_preview(plan) if preview else fuse(plan, progress)
     if not preview:
         plan, surf = _join_apart_grafts(rec, raw, plan, surf, progress)
+    del raw                          # the plan holds what it needs of the inputs (issue 17: memory)
     done("surface", t)
     t = time.perf_counter()
     tr = transfer(plan, surf)

@@ -18,9 +18,6 @@ from .metrics.mesh import face_provenance
 from .transfer import weight_map
 from .model import Model
 
-# Up to this many output faces the report's two sections run side by side (see build_report).
-CONCURRENT_FACES = 400_000
-
 # What the fusion stage did (its facts), reported beside the measured figures.
 FUSION_FACTS = ("voxel", "voxel_nominal", "grid", "loops_cut", "loops_junction", "loops_paired", "holes_opened",
                 "pinholes_filled", "fallback_caps", "fallback_flipped", "quad_pairs", "remesh_ops", "seam_vertices",
@@ -155,15 +152,14 @@ def build_report(plan, surf, transferred, model: Model, timings: dict, cleared: 
     inputs = {n: plan.models[n] for n in surf.models}
     maps = {n: weight_map(plan, n) for n in surf.models}
     prov = _provenance(plan, surf, model)
-    if preview or model.mesh.n_faces > CONCURRENT_FACES:
-        mesh = mesh_section(plan, surf, model, prov)
-        animations = [] if preview else animation_section(plan, surf, model, prov, cleared or {})
+    if preview:
+        mesh, animations = mesh_section(plan, surf, model, prov), []
     else:
         # The two sections share nothing they change: the clips' figures on a second thread
         # while this one measures the mesh (numpy's sorts release the interpreter, so two
-        # cores share the report's costs). Both sections' arrays are alive at once, so a
-        # dense mesh (the 922k-triangle centaur: +65 MB, over issue 17's 1 KB per input
-        # triangle) measures them one after the other.
+        # cores share the report's costs). Both sections' arrays are alive at once: the
+        # whole-mesh passes work in blocks and on int64 keys to keep that under issue 17's
+        # 1 KB per input triangle (the 922k-triangle centaur: 841 MiB).
         from concurrent.futures import ThreadPoolExecutor
         with ThreadPoolExecutor(max_workers=1) as pool:
             clips = pool.submit(animation_section, plan, surf, model, prov, cleared or {})

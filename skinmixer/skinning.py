@@ -191,8 +191,18 @@ def lbs(positions: np.ndarray, skin: Skin, M: np.ndarray) -> np.ndarray:
     -------
     (V, 3) posed positions.
     """
-    blend = np.einsum("vk,vkij->vij", skin.weights, M[skin.joints])
-    return np.einsum("vij,vj->vi", blend[:, :3, :3], positions) + blend[:, :3, 3]
+    out = np.empty((len(positions), 3))
+    # In blocks of vertices: the (V, K, 4, 4) gather of a whole dense mesh was the largest
+    # allocation of a mix (issue 17: 240 MB at 460k vertices). Every vertex's sums are the
+    # same whatever the block, so the result is too.
+    for a in range(0, len(positions), VERTEX_BLOCK):
+        b = slice(a, a + VERTEX_BLOCK)
+        blend = np.einsum("vk,vkij->vij", skin.weights[b], M[skin.joints[b]])
+        out[b] = np.einsum("vij,vj->vi", blend[:, :3, :3], positions[b]) + blend[:, :3, 3]
+    return out
+
+
+VERTEX_BLOCK = 32_768      # vertices per block in lbs, dqs and deform_mesh (about 17 MB gathers)
 
 
 def lbs_many(positions: np.ndarray, skin: Skin, M: np.ndarray) -> np.ndarray:
@@ -263,26 +273,32 @@ def dqs(positions: np.ndarray, skin: Skin, M: np.ndarray) -> np.ndarray:
     take the long way round.
     """
     qr, qd, stretch = dual_quaternions(M)
-    j, w = skin.joints, skin.weights
-    r, d = qr[j], qd[j]                                   # (V, K, 4)
-    sign = np.where(np.sum(r * r[:, :1], axis=-1) < 0, -1.0, 1.0)
-    ww = (w * sign)[..., None]
-    br, bd = (ww * r).sum(axis=1), (ww * d).sum(axis=1)
-    n = np.linalg.norm(br, axis=1, keepdims=True)
-    br, bd = br / n, bd / n
-    p = np.einsum("vk,vkij,vj->vi", w, stretch[j], positions)
-    # rotate p by br, then translate by 2 * bd * conj(br)
-    rp = np.einsum("vij,vj->vi", quat_to_matrix(br), p)
-    conj = br * np.array([-1.0, -1.0, -1.0, 1.0])
-    trans = 2.0 * quat_mul(bd, conj)[:, :3]
-    return rp + trans
+    out = np.empty((len(positions), 3))
+    for a in range(0, len(positions), VERTEX_BLOCK):    # blocks: see lbs
+        b = slice(a, a + VERTEX_BLOCK)
+        j, w = skin.joints[b], skin.weights[b]
+        r, d = qr[j], qd[j]                               # (V, K, 4)
+        sign = np.where(np.sum(r * r[:, :1], axis=-1) < 0, -1.0, 1.0)
+        ww = (w * sign)[..., None]
+        br, bd = (ww * r).sum(axis=1), (ww * d).sum(axis=1)
+        n = np.linalg.norm(br, axis=1, keepdims=True)
+        br, bd = br / n, bd / n
+        p = np.einsum("vk,vkij,vj->vi", w, stretch[j], positions[b])
+        # rotate p by br, then translate by 2 * bd * conj(br)
+        rp = np.einsum("vij,vj->vi", quat_to_matrix(br), p)
+        conj = br * np.array([-1.0, -1.0, -1.0, 1.0])
+        out[b] = rp + 2.0 * quat_mul(bd, conj)[:, :3]
+    return out
 
 
 def deform_mesh(mesh: Mesh, skin: Skin, M: np.ndarray, method: str = "lbs") -> Mesh:
     """A copy of ``mesh`` deformed by per-joint matrices M (J, 4, 4): positions by LBS or
     DQS, normals by the inverse transpose of each vertex's blended linear part, morph-target
     offsets (and their normals) by that linear part, so they stay valid in the new shape."""
-    lin = np.einsum("vk,vkab->vab", skin.weights, M[skin.joints][:, :, :3, :3])
+    lin = np.empty((mesh.n_vertices, 3, 3))
+    for a in range(0, mesh.n_vertices, VERTEX_BLOCK):   # blocks: see lbs
+        b = slice(a, a + VERTEX_BLOCK)
+        lin[b] = np.einsum("vk,vkab->vab", skin.weights[b], M[skin.joints[b], :3, :3])
     inv_t = np.linalg.inv(lin).transpose(0, 2, 1)
 
     def normals(n):

@@ -45,17 +45,14 @@ def test_bone_map_confidence_summarizes_the_guessed_joints():
         assert c["mean"] == pytest.approx(guessed.mean() if len(guessed) else 1.0, abs=1e-4)
 
 
-def test_the_sections_side_by_side_give_the_report_one_after_the_other(monkeypatch):
-    """The report's two sections on two threads (meshes up to CONCURRENT_FACES faces) and one
-    after the other (denser meshes): the same report."""
+def test_the_sections_side_by_side_give_the_sections_one_after_the_other():
+    """The report's two sections, measured on two threads, are the sections measured alone."""
     from skinmixer import report
+    from skinmixer.transfer import transfer
     r = mixed_sample("centaur")
-    assert r.model.mesh.n_faces <= report.CONCURRENT_FACES
-
-    def built():
-        from skinmixer.transfer import transfer
-        out = report.build_report(r.plan, r.surface, transfer(r.plan, r.surface), r.model, {})
-        return json.dumps(out, sort_keys=True, default=float)
-    side_by_side = built()
-    monkeypatch.setattr(report, "CONCURRENT_FACES", 0)
-    assert built() == side_by_side
+    out = report.build_report(r.plan, r.surface, transfer(r.plan, r.surface), r.model, {})
+    prov = report._provenance(r.plan, r.surface, r.model)
+    alone = {"mesh": report.mesh_section(r.plan, r.surface, r.model, prov),
+             "animations": report.animation_section(r.plan, r.surface, r.model, prov, {})}
+    assert (json.dumps({k: out[k] for k in alone}, sort_keys=True, default=float)
+            == json.dumps(alone, sort_keys=True, default=float))

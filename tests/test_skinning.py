@@ -138,3 +138,23 @@ def test_long_chains_are_scanned_in_blocks_with_the_same_products(n):
             if parents[j] >= 0:
                 naive[:, j] = mul(naive[:, parents[j]], local[:, j])
         assert np.abs(tree_products(parents, local, mul, dims) - naive).max() < 1e-12
+
+
+def test_lbs_and_dqs_in_vertex_blocks_give_the_same_bits(monkeypatch):
+    """lbs, dqs and deform_mesh run over blocks of vertices (the gather of a dense mesh at
+    once was a mix's largest allocation): the same numbers as in one block."""
+    from skinmixer import skinning
+    from skinmixer.model import Mesh
+    rng = np.random.default_rng(5)
+    V, J = 70, 5
+    skin = Skin(rng.integers(0, J, (V, 4)), rng.dirichlet(np.ones(4), V))
+    M = np.tile(np.eye(4), (J, 1, 1))
+    M[:, :3, :] += rng.normal(scale=0.3, size=(J, 3, 4))
+    p = rng.normal(size=(V, 3))
+    mesh = Mesh(p, np.zeros((0, 3), dtype=np.int64), np.zeros(0, dtype=np.int64), rng.normal(size=(V, 3)))
+    whole = lbs(p, skin, M), dqs(p, skin, M), skinning.deform_mesh(mesh, skin, M)
+    monkeypatch.setattr(skinning, "VERTEX_BLOCK", 16)
+    blocks = lbs(p, skin, M), dqs(p, skin, M), skinning.deform_mesh(mesh, skin, M)
+    assert np.array_equal(whole[0], blocks[0]) and np.array_equal(whole[1], blocks[1])
+    assert np.array_equal(whole[2].positions, blocks[2].positions)
+    assert np.array_equal(whole[2].normals, blocks[2].normals)

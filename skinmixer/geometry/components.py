@@ -47,13 +47,18 @@ def contact_bodies(positions: np.ndarray, triangles: np.ndarray, tol: float) -> 
         return a
 
     corners = positions[triangles]                               # (F, 3, 3)
-    lo = np.full((n, 3), np.inf)
-    hi = np.full((n, 3), -np.inf)
-    np.minimum.at(lo, comp, corners.min(axis=1))
-    np.maximum.at(hi, comp, corners.max(axis=1))
     fmin, fmax = corners.min(axis=1), corners.max(axis=1)          # (F, 3) each face's box
+    del corners
     order = np.argsort(comp, kind="stable")                     # faces grouped by piece
     start = np.searchsorted(comp[order], np.arange(n + 1))
+    lo = np.minimum.reduceat(fmin[order], start[:-1])           # (n, 3) each piece's box
+    hi = np.maximum.reduceat(fmax[order], start[:-1])
+    # Faces sorted by their boxes' lower corner along each axis: the faces that can reach a
+    # box are a slab of one of these orders (a face spans at most ``extent`` along the
+    # axis), so no query scans every face of a dense mesh.
+    by_axis = [np.argsort(fmin[:, a], kind="stable") for a in range(3)]
+    lows = [fmin[by_axis[a], a] for a in range(3)]
+    extent = (fmax - fmin).max(axis=0)
     for c in range(n):
         # Only pieces whose boxes come within tol can touch this one; of those, only the
         # faces whose boxes come within tol of this piece's box, and only this piece's
@@ -65,7 +70,11 @@ def contact_bodies(positions: np.ndarray, triangles: np.ndarray, tol: float) -> 
         near &= np.array([root(o) != here for o in range(n)])
         if not near.any():
             continue
-        faces = np.concatenate([order[start[o]:start[o + 1]] for o in np.nonzero(near)[0]])
+        span = [(np.searchsorted(lows[a], lo[c, a] - tol - extent[a], side="left"),
+                 np.searchsorted(lows[a], hi[c, a] + tol, side="right")) for a in range(3)]
+        a = int(np.argmin([j - i for i, j in span]))
+        faces = by_axis[a][span[a][0]:span[a][1]]
+        faces = faces[near[comp[faces]]]
         faces = np.sort(faces[(fmin[faces] <= hi[c] + tol).all(axis=1) & (fmax[faces] >= lo[c] - tol).all(axis=1)])
         if not len(faces):
             continue

@@ -22,6 +22,17 @@ def face_edges(F: np.ndarray, sort: bool = False) -> np.ndarray:
     return np.sort(e, axis=1) if sort else e
 
 
+def edge_keys(F: np.ndarray, n: int | None = None) -> np.ndarray:
+    """(3F,) int64 key ``min * n + max`` of every face edge of :func:`face_edges`, face by
+    face; ``n`` (default ``F.max() + 1``) bounds the vertex indices. One key per edge sorts
+    and compares as the (min, max) pair does, at a third of the memory (issue 17)."""
+    F = np.asarray(F, dtype=np.int64)
+    if n is None:
+        n = int(F.max()) + 1 if F.size else 1
+    a, b = F, np.roll(F, -1, axis=1)
+    return (np.minimum(a, b) * n + np.maximum(a, b)).ravel()
+
+
 def unique_ids(x: np.ndarray) -> np.ndarray:
     """``np.unique(x)`` of an integer array, by one sort: numpy 2.3+'s hash-table unique,
     which a plain call takes, was 6-18x slower on mesh-sized index arrays (2.7M corners:
@@ -48,7 +59,10 @@ def unique_pairs(e: np.ndarray, return_inverse: bool = False, return_counts: boo
 
 def edge_counts(F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Undirected edges (E, 2), sorted, and how many triangles use each (E,)."""
-    return unique_pairs(face_edges(F, sort=True), return_counts=True)
+    F = np.asarray(F)
+    n = int(F.max()) + 1 if F.size else 1
+    keys, counts = np.unique(edge_keys(F, n), return_counts=True)
+    return np.stack([keys // n, keys % n], axis=1), counts
 
 
 def weld_by_position(V: np.ndarray) -> np.ndarray:
@@ -81,11 +95,10 @@ _WELD_LOCK = threading.Lock()
 def face_pairs(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(E,), (E,) the two faces on each edge used by exactly two faces, after welding
     vertices by position (UV-seam copies of a vertex are one); non-manifold fans are left out."""
-    e = face_edges(weld_by_position(V)[F], sort=True)
-    f = np.repeat(np.arange(len(F)), 3)
-    order = np.lexsort((e[:, 1], e[:, 0]))
-    e, f = e[order], f[order]
-    same = (e[1:] == e[:-1]).all(axis=1)
+    key = edge_keys(weld_by_position(V)[F], len(V))
+    order = np.argsort(key, kind="stable")
+    k, f = key[order], order // 3
+    same = k[1:] == k[:-1]
     two = same & ~np.r_[same[1:], False] & ~np.r_[False, same[:-1]]
     return f[:-1][two], f[1:][two]
 

@@ -38,25 +38,30 @@ def border_loops(triangles: np.ndarray) -> list[np.ndarray]:
     t = np.asarray(triangles, dtype=np.int64)
     if not len(t):
         return []
-    he = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
-    face = np.tile(np.arange(len(t)), 3)
-    # Which half-edges have no twin, on int64 keys over the whole mesh at once; only the
-    # faces touching a border vertex (all that the walk below can visit) go into Python.
+    # Half-edge h = (src[h], dst[h]) is edge h // F of face h % F: all first edges, then
+    # all second ones, then all third ones.
+    src, dst = t.T.ravel(), t[:, [1, 2, 0]].T.ravel()
+    # Which half-edges have no twin, on int64 keys over the whole mesh at once (the twins
+    # looked up in blocks: issue 17's memory); only the faces touching a border vertex (all
+    # that the walk below can visit) go into Python.
     n = int(t.max()) + 1
-    keys = np.sort(he[:, 0] * n + he[:, 1])
-    twin = he[:, 1] * n + he[:, 0]
-    at = np.minimum(np.searchsorted(keys, twin), len(keys) - 1)
-    is_border = keys[at] != twin
+    keys = np.sort(src * n + dst)
+    is_border = np.empty(len(src), dtype=bool)
+    for a in range(0, len(src), _BLOCK):
+        twin = dst[a:a + _BLOCK] * n + src[a:a + _BLOCK]
+        is_border[a:a + _BLOCK] = keys[np.minimum(np.searchsorted(keys, twin), len(keys) - 1)] != twin
+    del keys
     if not is_border.any():
         return []
     on_border = np.zeros(n, dtype=bool)
-    on_border[he[is_border]] = True
+    on_border[src[is_border]] = True
+    on_border[dst[is_border]] = True
     near = on_border[t].any(axis=1)
-    rows = np.nonzero(near[face])[0]
+    rows = np.nonzero(np.tile(near, 3))[0]
     nxt_in_face = {}
-    for (a, b), f in zip(map(tuple, he[rows].tolist()), face[rows].tolist()):
+    for a, b, f in zip(src[rows].tolist(), dst[rows].tolist(), (rows % len(t)).tolist()):
         nxt_in_face[(a, b)] = f
-    border = list(dict.fromkeys(map(tuple, he[is_border].tolist())))     # in half-edge order, once each
+    border = list(dict.fromkeys(zip(src[is_border].tolist(), dst[is_border].tolist())))  # in half-edge order, once each
     bset = set(border)
     tri = dict(zip(np.nonzero(near)[0].tolist(), t[near].tolist()))
 
@@ -98,6 +103,9 @@ def border_loops(triangles: np.ndarray) -> list[np.ndarray]:
             cur = nxt
         loops.append(np.array(loop, dtype=np.int64))
     return loops
+
+
+_BLOCK = 1 << 20          # half-edges per twin lookup in border_loops
 
 
 def simple_loops(loop: np.ndarray) -> list[np.ndarray]:

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..geometry.components import contact_bodies, face_components
-from ..geometry.edges import edge_counts, face_edges, face_pairs, unique_ids, weld_by_position
+from ..geometry.edges import edge_counts, edge_keys, face_edges, face_pairs, unique_ids, weld_by_position
 from ..geometry.loops import border_loops
 from ..geometry.quality import dihedral_angles, folded_edges, min_angles
 from ..geometry.sizing import border_sizing
@@ -116,7 +116,7 @@ def _input_topology(inputs: list[Mesh], face_model: np.ndarray, face_source: np.
         # (edges as int64 keys, sorted: membership by binary search, not sets of tuples).
         n = len(m.positions)
         kept = tris[face_source[face_model == mi]]
-        kept_keys = unique_ids(face_edges(kept, sort=True).astype(np.int64) @ np.array([n, 1]))
+        kept_keys = unique_ids(edge_keys(kept, n))
         in_keys = e_in[:, 0] * n + e_in[:, 1]
         kept_verts = np.zeros(n, dtype=bool)
         kept_verts[kept.ravel()] = True

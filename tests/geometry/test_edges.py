@@ -3,7 +3,7 @@
 import numpy as np
 from shapes import quad_grid, sphere, two_quads_with_uv_seam
 
-from skinmixer.geometry.edges import edge_counts, edge_faces, face_edges, face_pairs, mean_edge_length, weld_by_position
+from skinmixer.geometry.edges import edge_counts, edge_faces, edge_keys, face_edges, face_pairs, mean_edge_length, weld_by_position
 
 
 def test_face_edges_in_face_order_and_sorted():
@@ -56,3 +56,14 @@ def test_weld_is_remembered_by_content_and_never_shared():
     assert b[3] == 3
     V[3] = V[0]                                   # the same array, changed in place
     assert weld_by_position(V)[3] == 0
+
+
+def test_edge_keys_sort_and_compare_as_the_sorted_pairs():
+    """One int64 key per face edge, min * n + max, in face_edges' order."""
+    F = np.random.default_rng(2).integers(0, 40, (200, 3))
+    e = face_edges(F, sort=True)
+    assert np.array_equal(edge_keys(F), e[:, 0] * (F.max() + 1) + e[:, 1])
+    assert np.array_equal(edge_keys(F, 1000), e[:, 0] * 1000 + e[:, 1])
+    keys, counts = np.unique(edge_keys(F, 1000), return_counts=True)
+    pairs, c = edge_counts(F)
+    assert np.array_equal(pairs, np.stack([keys // 1000, keys % 1000], axis=1)) and np.array_equal(c, counts)

@@ -61,3 +61,14 @@ def test_loops_of_very_different_widths_do_not_pair():
     assert pairs == [(0, 0)]                                   # without a ratio the pinhole is nearest
     pairs, lone_l, lone_c = pair_loops([big], [pin, circle(24, 0.5, r=4.5)], 0.2, 10.0, max_ratio=4.0)
     assert pairs == [(0, 1)] and lone_c == [0]
+
+
+def test_border_loops_look_twins_up_in_blocks_with_the_same_loops(monkeypatch):
+    """The twin lookup runs over blocks of half-edges (memory on dense meshes): the same
+    loops, in the same order, as in one block."""
+    from skinmixer.geometry import loops as L
+    V, F = quad_grid(6)
+    G = np.delete(F, [14, 15, 40, 41, 60], axis=0)
+    whole = border_loops(G)
+    monkeypatch.setattr(L, "_BLOCK", 7)
+    assert [x.tolist() for x in border_loops(G)] == [x.tolist() for x in whole] and len(whole) >= 2
