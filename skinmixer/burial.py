@@ -47,7 +47,7 @@ class RestBody:
         V, T = model.mesh.positions, model.mesh.triangles
         self.model, self.names = model, list(names)
         self.parts: dict[str, tuple] = {}
-        labels = [int(m) for m in np.unique(face_model) if m >= 0]
+        labels = [int(m) for m in unique_ids(face_model) if m >= 0]
         if len(labels) < 2:
             return
         lo, hi = V.min(axis=0), V.max(axis=0)

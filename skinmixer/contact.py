@@ -89,7 +89,7 @@ def contact(donor: Model, donor_geometry: np.ndarray, receiver: Model, receiver_
     gap = float(np.sqrt(d2.min()))
     if gap <= tolerance * edge or edge <= 0:
         return None
-    axis = P.mean(axis=0) - dV[np.unique(dF)].mean(axis=0)
+    axis = P.mean(axis=0) - dV[unique_ids(dF)].mean(axis=0)
     length = float(np.linalg.norm(axis))
     if length > 0:
         u = axis / length

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from .edges import face_edges, unique_pairs
+from .edges import edge_keys
 from .vec3 import NEXT, cross, length
 
 def coarsen(V: np.ndarray, F: np.ndarray, fixed: np.ndarray, target: np.ndarray, forbidden: set,
@@ -58,7 +58,11 @@ def _round(V, F, fixed, target, fkeys, failed, collapse, split):
     failed is not chosen again here (it would block its neighbours at every round); the
     remesher's passes look at it again."""
     n = len(V)
-    E, inv, count = unique_pairs(face_edges(F, sort=True), return_inverse=True, return_counts=True)
+    keys = np.sort(edge_keys(F, n))
+    start = np.flatnonzero(np.r_[True, keys[1:] != keys[:-1]])
+    count = np.diff(np.r_[start, len(keys)])
+    keys = keys[start]
+    E = np.stack([keys // n, keys % n], axis=1)
     border = np.zeros(n, dtype=bool)
     border[E[count != 2]] = True            # border and non-manifold edges' vertices stay
     a, b = E[:, 0], E[:, 1]
@@ -68,7 +72,7 @@ def _round(V, F, fixed, target, fkeys, failed, collapse, split):
     keep_a = fixed[a] | (border[a] & ~border[b])
     keep, gone = np.where(keep_a, a, b), np.where(keep_a, b, a)
     cand = (count == 2) & (L < collapse * t) & ~(fixed[a] & fixed[b]) & ~fixed[gone] & ~border[gone]
-    cand &= ~np.isin(a * n + b, failed)
+    cand &= ~np.isin(keys, failed)
     if not cand.any():
         return None
     # Independent edges: an edge's rank must be the smallest of all candidates' within two
@@ -76,7 +80,7 @@ def _round(V, F, fixed, target, fkeys, failed, collapse, split):
     # go by relative length, the shortest first, as in the remesher's passes.
     ci = np.nonzero(cand)[0]
     rank = np.full(len(E), np.iinfo(np.int64).max)
-    rank[ci[np.lexsort((ci, L[ci] / t[ci]))]] = np.arange(len(ci))
+    rank[ci[np.argsort(L[ci] / t[ci], kind="stable")]] = np.arange(len(ci))
     vmin = np.full(n, np.iinfo(np.int64).max)
     np.minimum.at(vmin, a[ci], rank[ci])
     np.minimum.at(vmin, b[ci], rank[ci])
@@ -87,7 +91,11 @@ def _round(V, F, fixed, target, fkeys, failed, collapse, split):
     ka, kb, kk, kg = a[sel], b[sel], keep[sel], gone[sel]
     s = len(sel)
     # Link condition: the ends share exactly the two opposite vertices.
-    A = sp.csr_matrix((np.ones(2 * len(E)), (np.r_[a, b], np.r_[b, a])), shape=(n, n))
+    # The vertex adjacency, made canonical (rows, then columns, sorted; no repeats) straight
+    # from the sorted edge keys.
+    both = np.sort(np.r_[keys, b * n + a])
+    A = sp.csr_matrix((np.ones(len(both)), both % n, np.searchsorted(both, np.arange(n + 1) * n)), shape=(n, n))
+    A.has_sorted_indices = True
     ok = np.asarray(A[ka].multiply(A[kb]).sum(axis=1)).ravel() == 2
     # No edge of the preserved mesh made again: (keep, x) for x around the removed end.
     if len(fkeys):

@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from .coarsen import coarsen
-from .edges import edge_faces, face_edges
+from .edges import edge_keys, face_edges
 from .normals import vertex_normals
 from .vec3 import NEXT, cross, cross3, length, norm3
 
@@ -32,22 +32,53 @@ COARSEN = 0.45    # batched collapses first (geometry.coarsen), of edges under 0
 COARSEN_FACES = 4000   # on a start of more faces than this
 
 
-def _split(V, F, fixed, target, boundary_edges, split):
-    ef = edge_faces(F)
-    cand = []
-    for e, fs in ef.items():
-        if e in boundary_edges:
-            continue
-        L = norm3(V[e[0]] - V[e[1]])
-        t = 0.5 * (target[e[0]] + target[e[1]])
-        if L > split * t:
-            cand.append((-L / t, e, fs))
-    cand.sort()
+class _Edges:
+    """The undirected edges of F (m, 3) at once, vectorized (issue 17: the passes used to
+    build a Python dict of every edge's faces four times per pass).
+
+    ``a``, ``b`` (E,) their ends, a < b, sorted by (a, b); ``count`` (E,) faces per edge;
+    ``first`` (E,) where each edge first appears among the faces' edges (face by face, the
+    order of :func:`~.edges.edge_faces`); ``faces(e)`` the faces of edge e, in increasing
+    order; ``key`` (E,) ``a * n + b`` with ``n`` the vertex bound."""
+
+    def __init__(self, F: np.ndarray, n: int):
+        self.n = n
+        keys = edge_keys(F, n)
+        order = np.argsort(keys, kind="stable")
+        sk = keys[order]
+        start = np.flatnonzero(np.r_[True, sk[1:] != sk[:-1]])
+        self.key = sk[start]
+        self.a, self.b = self.key // n, self.key % n
+        self.ptr = np.r_[start, len(sk)]
+        self.count = np.diff(self.ptr)
+        self.first = order[start]                  # stable: the smallest position of the edge
+        self._face = order // 3
+
+    def faces(self, e: int) -> list[int]:
+        return self._face[self.ptr[e]:self.ptr[e + 1]].tolist()
+
+    def border(self) -> tuple[set, set]:
+        """Border edges (one face) as {(a, b)} and their vertices."""
+        one = self.count == 1
+        edges = set(zip(self.a[one].tolist(), self.b[one].tolist()))
+        return edges, {v for e in edges for v in e}
+
+
+def _split(V, F, fixed, target, split, E):
+    # Candidates at once: the same lengths (sqrt of x*x + y*y + z*z, in that order) and
+    # the same order (longest relative to its target first, ties by edge) as one by one.
+    inner = np.flatnonzero(E.count != 1)
+    a, b = E.a[inner], E.b[inner]
+    L = length(V[a] - V[b])
+    t = 0.5 * (target[a] + target[b])
+    long = L > split * t
+    inner, a, b, r = inner[long], a[long], b[long], -L[long] / t[long]
     touched = np.zeros(len(F), dtype=bool)
     newV, newT, newF = [], [], []
     F = F.copy()
     n = len(V)
-    for _, (a, b), fs in cand:
+    for e in inner[np.lexsort((b, a, r))].tolist():
+        a, b, fs = int(E.a[e]), int(E.b[e]), E.faces(e)
         if touched[fs].any():
             continue
         touched[fs] = True
@@ -95,26 +126,32 @@ def _collapse_position(V, ring, keep, gone, options, limit):
     return options[int(first[0])] if len(first) else None
 
 
-def _collapse(V, F, fixed, target, boundary_verts, forbidden, collapse, split):
-    ef = edge_faces(F)
+def _collapse(V, F, fixed, target, boundary_verts, forbidden, collapse, split, E):
+    # Each vertex's faces, as sets made when first asked (the pass touches a few of them).
+    vorder = np.argsort(F.ravel(), kind="stable")
+    vptr = np.searchsorted(F.ravel()[vorder], np.arange(len(V) + 1))
+    vface = (vorder // 3).tolist()
     vf: dict[int, set] = {}
-    for fi, tri in enumerate(F.tolist()):
-        for v in tri:
-            vf.setdefault(v, set()).add(fi)
+
+    def faces_of(v):
+        s = vf.get(v)
+        if s is None:
+            s = vf[v] = set(vface[vptr[v]:vptr[v + 1]])
+        return s
     alive = np.ones(len(F), dtype=bool)
     V = V.copy()
     F = F.copy()
     locked = np.zeros(len(V), dtype=bool)
     count = 0
-    cand = []
-    for e, fs in ef.items():
-        a, b = e
-        L = norm3(V[a] - V[b])
-        t = 0.5 * (target[a] + target[b])
-        if L < collapse * t and len(fs) == 2 and not (fixed[a] and fixed[b]):
-            cand.append((L / t, a, b))
-    cand.sort()
-    for _, a, b in cand:
+    # Candidates at once, shortest relative to its target first (see _split).
+    two = np.flatnonzero(E.count == 2)
+    a, b = E.a[two], E.b[two]
+    L = length(V[a] - V[b])
+    t = 0.5 * (target[a] + target[b])
+    ok = (L < collapse * t) & ~(fixed[a] & fixed[b])
+    a, b, r = a[ok], b[ok], L[ok] / t[ok]
+    order = np.lexsort((b, a, r))
+    for a, b in zip(a[order].tolist(), b[order].tolist()):
         if locked[a] or locked[b]:
             continue
         # Topology (F, vf) is kept current, so only the merged vertex is locked for this
@@ -127,8 +164,8 @@ def _collapse(V, F, fixed, target, boundary_verts, forbidden, collapse, split):
             keep, gone = b, a
         if fixed[gone] or (gone in boundary_verts):
             continue
-        fa = {f for f in vf[a] if alive[f]}
-        fb = {f for f in vf[b] if alive[f]}
+        fa = {f for f in faces_of(a) if alive[f]}
+        fb = {f for f in faces_of(b) if alive[f]}
         shared = fa & fb
         if len(shared) != 2:
             continue
@@ -154,7 +191,7 @@ def _collapse(V, F, fixed, target, boundary_verts, forbidden, collapse, split):
         for f in fb | fa:
             if alive[f]:
                 F[f][F[f] == gone] = keep
-                vf[keep].add(f)
+                faces_of(keep).add(f)
         V[keep] = pos
         locked[keep] = locked[gone] = True
         count += 1
@@ -162,49 +199,73 @@ def _collapse(V, F, fixed, target, boundary_verts, forbidden, collapse, split):
     return V, F, count
 
 
-def _flip(V, F, boundary_edges, boundary_verts, forbidden):
-    ef = edge_faces(F)
+def _flip(V, F, boundary_verts, forbidden, E):
     val = np.bincount(F.ravel(), minlength=len(V)).astype(np.int64)
     # Valence in edges = faces for interior vertices, faces + 1 on the border.
     bv = np.zeros(len(V), dtype=bool)
     bv[list(boundary_verts)] = True
-    val = val + bv
-    goal = np.where(bv, 4, 6)
+    val = (val + bv).tolist()
+    goal = np.where(bv, 4, 6).tolist()
+    # What does not change during the pass, for every interior edge at once (a flipped
+    # face is never looked at again, so the others keep their corners): the opposite
+    # corners c, d, the new edge (c, d) not already there nor preserved, both new
+    # triangles keeping their orientation. Edges in the order of their first face.
+    e = np.flatnonzero(E.count == 2)
+    e = e[np.argsort(E.first[e], kind="stable")]
+    a, b = E.a[e], E.b[e]
+    f0, f1 = E._face[E.ptr[e]], E._face[E.ptr[e] + 1]
+    t0, t1 = F[f0], F[f1]
+    k0 = np.argmax((t0 != a[:, None]) & (t0 != b[:, None]), axis=1)
+    k1 = np.argmax((t1 != a[:, None]) & (t1 != b[:, None]), axis=1)
+    rows = np.arange(len(e))
+    c, d = t0[rows, k0], t1[rows, k1]
+    u, w = t0[rows, (k0 + 1) % 3], t0[rows, (k0 + 2) % 3]      # face 0 is (c, u, w), edge u-w = a-b
+    cd = np.minimum(c, d) * E.n + np.maximum(c, d)
+    fkeys = np.array(sorted(x * E.n + y for x, y in forbidden), dtype=np.int64)
+    ok = (c != d) & ~_member(E.key, cd) & ~_member(fkeys, cd)
+    n0 = cross(V[u] - V[c], V[w] - V[c])
+    n1 = cross(V[d] - V[c], V[w] - V[c])
+    n2 = cross(V[u] - V[c], V[d] - V[c])
+    d1, d2 = (n1 * n0).sum(axis=1), (n2 * n0).sum(axis=1)
+    # A dot within rounding of 0 is taken again as the scalar product one edge at a time
+    # gave it (its last bits may differ from the sum's).
+    tiny = 1e-9 * length(n0) * np.maximum(length(n1), length(n2))
+    unsure = (np.abs(d1) <= tiny) | (np.abs(d2) <= tiny)
+    ok &= unsure | ((d1 > 0) & (d2 > 0))
     touched = np.zeros(len(F), dtype=bool)
     F = F.copy()
     count = 0
-    created: set[tuple[int, int]] = set()
-    for (a, b), fs in ef.items():
-        if len(fs) != 2 or (a, b) in boundary_edges or touched[fs].any():
+    created: set[int] = set()
+    for i in np.flatnonzero(ok).tolist():
+        g0, g1 = int(f0[i]), int(f1[i])
+        if touched[g0] or touched[g1]:
             continue
-        f0, f1 = fs
-        t0, t1 = F[f0].tolist(), F[f1].tolist()
-        c = [v for v in t0 if v not in (a, b)][0]
-        d = [v for v in t1 if v not in (a, b)][0]
-        if c == d:
+        ai, bi, ci, di = int(a[i]), int(b[i]), int(c[i]), int(d[i])
+        before = sum((val[x] - goal[x]) ** 2 for x in (ai, bi, ci, di))
+        after = sum((val[x] + dv - goal[x]) ** 2 for x, dv in ((ai, -1), (bi, -1), (ci, 1), (di, 1)))
+        if after >= before or int(cd[i]) in created:
             continue
-        before = sum((val[x] - goal[x]) ** 2 for x in (a, b, c, d))
-        after = sum((val[x] + dv - goal[x]) ** 2 for x, dv in ((a, -1), (b, -1), (c, 1), (d, 1)))
-        if after >= before:
-            continue
-        # The new edge (c, d) must not exist and both new triangles must keep their orientation.
-        if tuple(sorted((c, d))) in ef or tuple(sorted((c, d))) in created or tuple(sorted((c, d))) in forbidden:
-            continue
-        k = t0.index(c)
-        u, w = t0[(k + 1) % 3], t0[(k + 2) % 3]          # face 0 is (c, u, w) with edge u-w = a-b
-        n0 = cross3(V[u] - V[c], V[w] - V[c])
-        n1 = cross3(V[d] - V[c], V[w] - V[c])
-        n2 = cross3(V[u] - V[c], V[d] - V[c])
-        if n1 @ n0 <= 0 or n2 @ n0 <= 0:
-            continue
-        F[f0] = [c, u, d]
-        F[f1] = [c, d, w]
-        touched[fs] = True
-        created.add(tuple(sorted((c, d))))
-        for x, dv in ((a, -1), (b, -1), (c, 1), (d, 1)):
+        if unsure[i]:
+            ui, wi = int(u[i]), int(w[i])
+            m0 = cross3(V[ui] - V[ci], V[wi] - V[ci])
+            if cross3(V[di] - V[ci], V[wi] - V[ci]) @ m0 <= 0 or cross3(V[ui] - V[ci], V[di] - V[ci]) @ m0 <= 0:
+                continue
+        F[g0] = [ci, int(u[i]), di]
+        F[g1] = [ci, di, int(w[i])]
+        touched[g0] = touched[g1] = True
+        created.add(int(cd[i]))
+        for x, dv in ((ai, -1), (bi, -1), (ci, 1), (di, 1)):
             val[x] += dv
         count += 1
     return F, count
+
+
+def _member(sorted_keys: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """(k,) bool: is each of ``q`` in the sorted array ``sorted_keys``?"""
+    if not len(sorted_keys):
+        return np.zeros(len(q), dtype=bool)
+    at = np.minimum(np.searchsorted(sorted_keys, q), len(sorted_keys) - 1)
+    return sorted_keys[at] == q
 
 
 def _relax(V, F, fixed, project, strength=0.5):
@@ -273,17 +334,15 @@ def remesh(V: np.ndarray, F: np.ndarray, fixed: np.ndarray, target, project=None
         before = counts["split"] + counts["collapse"]
         if sizing and it:
             target = np.asarray(sizing(V), dtype=np.float64)
-        ef = edge_faces(F)
-        boundary_edges = {e for e, fs in ef.items() if len(fs) == 1}
-        boundary_verts = {v for e in boundary_edges for v in e}
-        V, F, fixed, target, k = _split(V, F, fixed, target, boundary_edges, split)
+        E = _Edges(F, len(V))
+        _, boundary_verts = E.border()
+        V, F, fixed, target, k = _split(V, F, fixed, target, split, E)
         counts["split"] += k
-        V, F, k = _collapse(V, F, fixed, target, boundary_verts, forbidden, collapse, split)
+        V, F, k = _collapse(V, F, fixed, target, boundary_verts, forbidden, collapse, split, _Edges(F, len(V)))
         counts["collapse"] += k
-        ef = edge_faces(F)
-        boundary_edges = {e for e, fs in ef.items() if len(fs) == 1}
-        boundary_verts = {v for e in boundary_edges for v in e}
-        F, k = _flip(V, F, boundary_edges, boundary_verts, forbidden)
+        E = _Edges(F, len(V))
+        _, boundary_verts = E.border()
+        F, k = _flip(V, F, boundary_verts, forbidden, E)
         counts["flip"] += k
         bfix = fixed.copy()
         bfix[list(boundary_verts)] = True

@@ -51,7 +51,7 @@ def intersection_parts(model: Model, face_model: np.ndarray) -> Parts | None:
     """The parts of an output mesh (``face_model`` (F,): the input model of each face, -1 on
     the junction), or None with fewer than two."""
     V, T = model.mesh.positions, model.mesh.triangles
-    labels = [int(m) for m in np.unique(face_model) if m >= 0]
+    labels = [int(m) for m in unique_ids(face_model) if m >= 0]
     if len(labels) < 2:
         return None
     junction = face_model < 0

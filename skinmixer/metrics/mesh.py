@@ -191,7 +191,7 @@ def mesh_metrics(V: np.ndarray, T: np.ndarray, junction: np.ndarray, inputs: lis
     main_body = int(np.bincount(body[junction] if junction.any() else body).argmax()) if len(body) else 0
 
     def joined(label, which):
-        return sorted({names[m] for m in np.unique(face_model[(label == which) & (face_model >= 0)]).tolist()})
+        return sorted({names[m] for m in unique_ids(face_model[(label == which) & (face_model >= 0)]).tolist()})
 
     out = {
         "vertices": int(len(V)), "faces": int(len(T)),
@@ -200,8 +200,8 @@ def mesh_metrics(V: np.ndarray, T: np.ndarray, junction: np.ndarray, inputs: lis
         "open_seam_edges": len(je & border), "non_manifold_edges_added": max(0, int((counts > 2).sum()) - topo["non_manifold"]),
         "boundary_loops_in": int(topo["loops"]), "boundary_loops_out": len(border_loops(Tw)),
         "boundary_loops_surviving": int(topo["surviving"]), "new_border_edges": int(new_border),
-        "components": int(len(np.unique(comp))), "main_component_models": joined(comp, main),
-        "bodies": int(len(np.unique(body))), "main_body_models": joined(body, main_body),
+        "components": int(len(unique_ids(comp))), "main_component_models": joined(comp, main),
+        "bodies": int(len(unique_ids(body))), "main_body_models": joined(body, main_body),
         "floating_faces": int((body != main_body).sum()) if len(body) else 0,
     }
     if junction.any():

@@ -67,3 +67,21 @@ def test_edge_keys_sort_and_compare_as_the_sorted_pairs():
     keys, counts = np.unique(edge_keys(F, 1000), return_counts=True)
     pairs, c = edge_counts(F)
     assert np.array_equal(pairs, np.stack([keys // 1000, keys % 1000], axis=1)) and np.array_equal(c, counts)
+
+
+def test_weld_by_hashed_rows_equals_the_sorted_rows_and_survives_collisions(monkeypatch):
+    """Positions are grouped by a hash of their bits; each vertex gets the first index of
+    its position, as sorting the rows themselves gives, even when every hash collides."""
+    from skinmixer.geometry import edges as E
+
+    def by_rows(V):
+        rows = V.view(np.dtype((np.void, 24))).ravel()
+        _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
+        return first[inverse]
+    rng = np.random.default_rng(4)
+    base = rng.normal(size=(300, 3))
+    V = base[rng.integers(0, 300, 1000)] + 0.0
+    assert np.array_equal(E._first_of_equal_rows(V), by_rows(V))
+    monkeypatch.setattr(E, "_row_hash", lambda bits: np.zeros(len(bits), dtype=np.uint64))
+    assert np.array_equal(E._first_of_equal_rows(V), by_rows(V))
+    assert E._first_of_equal_rows(np.zeros((0, 3))).shape == (0,)

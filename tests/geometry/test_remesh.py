@@ -45,3 +45,19 @@ def test_forbidden_edges_are_never_created():
     used = info["used"]
     made = {tuple(sorted((int(used[a]), int(used[b])))) for a, b in edge_counts(RF)[0]}
     assert not made & forbidden
+
+
+def test_the_edge_table_lists_what_a_dict_of_edges_would():
+    """The passes' vectorized edge table: each edge once (a < b), its faces in increasing
+    order, edges in the order a walk over the faces meets them, the border edges."""
+    from skinmixer.geometry.edges import edge_faces
+    from skinmixer.geometry.remesh import _Edges
+    V, F = disc(rings=4)
+    F = F[np.random.default_rng(1).permutation(len(F))]
+    ef = edge_faces(F)
+    E = _Edges(F, len(V))
+    order = np.argsort(E.first, kind="stable")
+    assert [(int(E.a[e]), int(E.b[e])) for e in order] == list(ef)
+    assert all(E.faces(e) == ef[(int(E.a[e]), int(E.b[e]))] for e in range(len(E.a)))
+    edges, verts = E.border()
+    assert edges == {e for e, fs in ef.items() if len(fs) == 1} and verts == {v for e in edges for v in e}
