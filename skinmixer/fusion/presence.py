@@ -212,27 +212,25 @@ def _touches(points: np.ndarray, region) -> bool:
     return bool(((points >= lo) & (points <= hi)).all(axis=1).any())
 
 
-def face_graph(tris: np.ndarray, n_vertices: int) -> sp.csr_matrix:
-    """(F, F) faces sharing a vertex (welded)."""
-    f = len(tris)
-    inc = sp.coo_matrix((np.ones(3 * f), (np.repeat(np.arange(f), 3), tris.ravel())), shape=(f, n_vertices)).tocsr()
-    return (inc @ inc.T > 0).tocsr()
-
-
 def open_close(selected: np.ndarray, tris: np.ndarray, n_vertices: int, allowed: np.ndarray, steps: int = 1) -> np.ndarray:
     """Morphological opening then closing of a face selection on the vertex-sharing face graph.
 
     Erosion drops faces touching an unselected face; dilation adds faces touching a
     selected one, but only where ``allowed`` (a face the blended surface passes through).
     Opening removes thin peninsulas and specks; closing fills pinholes and never removes.
+    Two faces touch when they share a (welded) vertex, so each step marks the vertices of
+    the faces on one side and reads them back at every face: O(F), no faces x faces graph.
     """
-    G = face_graph(tris, n_vertices)
+    def touching(s):
+        mark = np.zeros(n_vertices, dtype=bool)
+        mark[tris[s].ravel()] = True
+        return mark[tris].any(axis=1)
 
     def erode(s):
-        return s & ~(G @ (~s).astype(np.float64) > 0)
+        return s & ~touching(~s)
 
     def dilate(s):
-        return s | ((G @ s.astype(np.float64) > 0) & allowed)
+        return s | (touching(s) & allowed)
 
     s = selected.copy()
     for op in [erode] * steps + [dilate] * steps:        # open

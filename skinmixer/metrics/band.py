@@ -61,8 +61,15 @@ class Cut:
         the cut (:meth:`edges_away` > ``edges``)? The same answer at a fraction of the cost
         on a dense mesh: the nearest cut point over the largest edge length bounds every
         ratio from below, so only the points that bound does not settle are asked in full."""
-        d1, _ = cKDTree(self.points).query(Q, k=1)
-        out = d1 / max(float(self.scale.max()), 1e-12) > edges
+        smax = max(float(self.scale.max()), 1e-12)
+        # The distance to the cut points' box bounds the distance to each of them: most of
+        # a dense body is settled by that alone, the rest by the nearest cut point.
+        lo, hi = self.points.min(axis=0), self.points.max(axis=0)
+        out = np.linalg.norm(np.maximum(np.maximum(lo - Q, Q - hi), 0.0), axis=1) / smax > edges
+        near = np.nonzero(~out)[0]
+        if len(near):
+            d1, _ = cKDTree(self.points).query(Q[near], k=1)
+            out[near] = d1 / smax > edges
         ask = np.nonzero(~out)[0]
         if len(ask):
             out[ask] = self.edges_away(Q[ask])[0] > edges
@@ -87,10 +94,18 @@ def input_cut(plan, names: list[str], bases: dict | None = None) -> Cut | None:
         here = [isoline_points(V, p.tris[p.decided < 0], p.presence)]
         for j, m in enumerate(names):
             if j != i and kept[j].any() and kept[i].any():
-                used = unique_ids(p.tris[kept[i]])
+                # Outside the other kept part's box its winding number stays under 1/2 (see
+                # seam_band): only faces with a corner in the box can cross the level, and
+                # only their corners are asked.
+                OV, OT = plan.models[m].mesh.positions, pres[j].tris[kept[j]]
+                lo, hi = OV[OT].reshape(-1, 3).min(axis=0), OV[OT].reshape(-1, 3).max(axis=0)
+                T = p.tris[kept[i]]
+                inbox = ((V >= lo) & (V <= hi)).all(axis=1)
+                used = unique_ids(T[inbox[T].any(axis=1)])
                 w = np.zeros(len(V))
-                w[used] = native.fast_winding_number(plan.models[m].mesh.positions, pres[j].tris[kept[j]], V[used])
-                here.append(isoline_points(V, p.tris[kept[i]], w))
+                if len(used):
+                    w[used] = native.fast_winding_number(OV, OT, V[used])
+                here.append(isoline_points(V, T, w))
         here = np.vstack(here)
         if len(here):
             used = unique_ids(p.tris)

@@ -143,7 +143,15 @@ def _junction_quality(V: np.ndarray, T: np.ndarray, junction: np.ndarray, h: flo
                                    "p95": float(np.percentile(ratio, 95))},
            "junction_min_angle_deg": {"p5": float(np.percentile(ang, 5)), "median": float(np.median(ang))},
            "junction_quad_ratio": 2.0 * _consecutive_pairs(T, np.nonzero(junction)[0]) / int(junction.sum()),
-           "junction_folded_edges": folded_edges(V, T, junction, params.max_dihedral)}
+    }
+    # Every face on an edge of a junction face shares a (welded) vertex with it: the faces
+    # that do are all the edge figures below read (issue 17: not the whole dense mesh).
+    canon = weld_by_position(V)
+    mark = np.zeros(len(V), dtype=bool)
+    mark[canon[T[junction]].ravel()] = True
+    near = mark[canon[T]].any(axis=1)
+    T, junction = T[near], junction[near]
+    out["junction_folded_edges"] = folded_edges(V, T, junction, params.max_dihedral)
     # How sharply the junction meets the preserved surface: the angle between the two
     # faces on each seam edge (0 = the surface continues smoothly).
     fa, fb = face_pairs(V, T)

@@ -35,6 +35,22 @@ def test_open_close_removes_specks_and_fills_pinholes():
     assert np.array_equal(open_close(half, F, len(V), half), half)
 
 
+def test_open_close_is_the_morphology_of_the_face_graph():
+    """Opening then closing by shared vertices, as the faces x faces graph (faces sharing a
+    vertex, each its own neighbour) defines it, on random selections."""
+    V, F = quad_grid(7)
+    G = np.zeros((len(F), len(F)), dtype=bool)
+    for i, f in enumerate(F):
+        G[i] = np.isin(F, f).any(axis=1)
+    rng = np.random.default_rng(6)
+    for _ in range(20):
+        sel, allowed = rng.random(len(F)) < 0.6, rng.random(len(F)) < 0.8
+        erode = lambda s: s & ~(G @ ~s)                           # noqa: E731
+        dilate = lambda s: s | ((G @ s) & allowed)                # noqa: E731
+        opened = dilate(erode(sel))
+        assert np.array_equal(open_close(sel, F, len(V), allowed), opened | erode(dilate(opened)))
+
+
 def test_secondary_components_are_decided_whole():
     m = read(ROOT / "sample_assets" / "humanoid.glb")
     geometry = np.ones(m.skeleton.n_joints, dtype=bool)
