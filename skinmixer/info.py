@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .model import Model
-from .skinning import global_transforms, local_poses, pose, poses, skinning_matrices
+from .skinning import rest_bounds
 from .geometry.components import face_components
 from .geometry.edges import weld_by_position
 from .geometry.loops import count_border_loops
@@ -66,7 +66,7 @@ def model_info(model: Model) -> dict:
     canon = weld_by_position(mesh.positions)
     tris = canon[mesh.triangles]
     comps = face_components(tris, mesh.n_vertices)
-    lo, hi, rest = _rest_pose(model)
+    lo, hi, rest = rest_bounds(model)
     return {
         "name": model.name,
         "joints": joints,
@@ -90,26 +90,6 @@ def model_info(model: Model) -> dict:
         "height": float((hi - lo)[AXES.index(up_axis_guess(rest)[1])]),
         "units": "m",
     }
-
-
-def _rest_pose(model: Model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(lo (3,), hi (3,)) of the rest pose, exactly, and (V, 3) positions to guess the up
-    axis from. Where the rest pose is nearly the bind pose (every joint matrix within a
-    thousandth of the mesh's size of the identity: float32 bind matrices), only the
-    vertices that could reach the bounding box are skinned, and the bind-space positions
-    serve the guess: a 900k-vertex file is spared its skinning."""
-    sk, V = model.skeleton, model.mesh.positions
-    M = skinning_matrices(sk, global_transforms(sk, *local_poses(sk, None, [0.0])))[0]
-    lo, hi = V.min(axis=0), V.max(axis=0)
-    # How far skinning can move a vertex: |(M - I) p| for the worst joint.
-    reach = float(np.abs(M[:, :3, :3] - np.eye(3)).sum(axis=2).max(initial=0.0)) * float(np.abs(V).max(initial=0.0)) \
-        + float(np.abs(M[:, :3, 3]).max(initial=0.0))
-    if model.mesh.morph_targets or reach > 1e-3 * float(np.linalg.norm(hi - lo)):
-        rest = pose(model)
-        return rest.min(axis=0), rest.max(axis=0), rest
-    near = ((V <= lo + 2 * reach) | (V >= hi - 2 * reach)).any(axis=1)
-    edge = poses(model, None, [0.0], vertices=np.nonzero(near)[0])[0]
-    return edge.min(axis=0), edge.max(axis=0), V
 
 
 def format_info(info: dict) -> str:

@@ -199,9 +199,9 @@ def scale_model(model: Model, k: float) -> Model:
 
 def height(model: Model) -> float:
     """Rest-pose extent along Y (up)."""
-    from .skinning import pose
-    p = pose(model)
-    return float(np.ptp(p[:, 1]))
+    from .skinning import rest_bounds
+    lo, hi, _ = rest_bounds(model)
+    return float(hi[1] - lo[1])
 
 
 def normalize(model: Model, scale: float = 1.0) -> Model:

@@ -205,19 +205,27 @@ def lbs(positions: np.ndarray, skin: Skin, M: np.ndarray) -> np.ndarray:
 VERTEX_BLOCK = 32_768      # vertices per block in lbs, dqs and deform_mesh (about 17 MB gathers)
 
 
-def lbs_many(positions: np.ndarray, skin: Skin, M: np.ndarray) -> np.ndarray:
+def weight_matrix(skin: Skin, n_joints: int):
+    """(V, J) sparse skin weights of ``skin`` for :func:`lbs_many` (build it once where one
+    set of vertices is posed in many calls)."""
+    import scipy.sparse as sp
+    V, K = skin.joints.shape
+    return sp.csr_matrix((skin.weights.ravel(), (np.repeat(np.arange(V), K), skin.joints.ravel())), shape=(V, n_joints))
+
+
+def lbs_many(positions: np.ndarray, skin: Skin, M: np.ndarray, W=None) -> np.ndarray:
     """Linear blend skinning at N poses at once: (N, V, 3) from (V, 3) bind-space positions and
     (N, J, 4, 4) skinning matrices.
 
     One sparse product of the (V, J) weights with every pose's 3 x 4 matrices (issue 17:
     the report poses tens of thousands of vertices at many times); no (V, K, 4, 4) gather.
     The sums run in another order than :func:`lbs`'s, so the last bits can differ: for
-    measurements, not for what is written.
+    measurements, not for what is written. ``W``: :func:`weight_matrix` of ``skin``, when
+    already built.
     """
-    import scipy.sparse as sp
-    V, K = skin.joints.shape
+    V = len(skin.joints)
     N, J = M.shape[:2]
-    W = sp.csr_matrix((skin.weights.ravel(), (np.repeat(np.arange(V), K), skin.joints.ravel())), shape=(V, J))
+    W = weight_matrix(skin, J) if W is None else W
     out = np.empty((N, V, 3))
     # A few poses at a time: the blended matrices of all of them at once were the report's
     # largest allocation on a dense mesh (V x N x 12 numbers). Each pose's sums are the same
@@ -325,14 +333,15 @@ def morph_weights(model: Model, clip: Clip | None, time: float) -> np.ndarray:
 
 
 def poses(model: Model, clip: Clip | str | None, times, method: str = "lbs", vertices=None,
-          batched: bool = False) -> np.ndarray:
+          batched: bool = False, W=None) -> np.ndarray:
     """Posed positions (N, V', 3) of ``model`` at every one of ``times`` (N,).
 
     The clip is sampled once for all times (one call per track, not per track and time);
     ``vertices`` (V',) restricts the output to those vertices. ``clip`` None poses the rest
     pose. Morph targets are applied in bind space before skinning; ``method`` is ``"lbs"``
     or ``"dqs"``. ``batched``: LBS of all times at once (:func:`lbs_many`), where no morph
-    target is weighted, for measurements.
+    target is weighted, for measurements (``W``: the :func:`weight_matrix` of those
+    vertices, when already built).
     """
     if method not in ("lbs", "dqs"):
         raise ValueError(f"unknown skinning method {method!r} (lbs or dqs)")
@@ -347,7 +356,7 @@ def poses(model: Model, clip: Clip | str | None, times, method: str = "lbs", ver
     targets = np.stack([mt.positions[idx] for mt in model.mesh.morph_targets]) if model.mesh.morph_targets else None
     if batched and method == "lbs" and (targets is None or not any(np.any(morph_weights(model, clip, float(x)))
                                                                    for x in t)):
-        return lbs_many(base, skin, M)
+        return lbs_many(base, skin, M, W)
     out = np.empty((t.size, len(idx), 3))
     for k in range(t.size):
         p = base
@@ -362,3 +371,24 @@ def poses(model: Model, clip: Clip | str | None, times, method: str = "lbs", ver
 def pose(model: Model, clip: Clip | str | None = None, time: float = 0.0, method: str = "lbs") -> np.ndarray:
     """Posed vertex positions (V, 3) of ``model`` at ``time`` of ``clip`` (see :func:`poses`)."""
     return poses(model, clip, [time], method)[0]
+
+
+def rest_bounds(model: Model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(lo (3,), hi (3,)) of the rest pose, exactly, and (V, 3) positions to guess the up
+    axis from. Where the rest pose is nearly the bind pose (every joint matrix within a
+    thousandth of the mesh's size of the identity: float32 bind matrices), only the
+    vertices that could reach the bounding box are skinned, and the bind-space positions
+    serve the guess: a 900k-vertex file is spared its skinning (``skinmixer info``, the
+    plan's and the report's heights)."""
+    sk, V = model.skeleton, model.mesh.positions
+    M = skinning_matrices(sk, global_transforms(sk, *local_poses(sk, None, [0.0])))[0]
+    lo, hi = V.min(axis=0), V.max(axis=0)
+    # How far skinning can move a vertex: |(M - I) p| for the worst joint.
+    reach = float(np.abs(M[:, :3, :3] - np.eye(3)).sum(axis=2).max(initial=0.0)) * float(np.abs(V).max(initial=0.0)) \
+        + float(np.abs(M[:, :3, 3]).max(initial=0.0))
+    if model.mesh.morph_targets or reach > 1e-3 * float(np.linalg.norm(hi - lo)):
+        rest = pose(model)
+        return rest.min(axis=0), rest.max(axis=0), rest
+    near = ((V <= lo + 2 * reach) | (V >= hi - 2 * reach)).any(axis=1)
+    edge = poses(model, None, [0.0], vertices=np.nonzero(near)[0])[0]
+    return edge.min(axis=0), edge.max(axis=0), V

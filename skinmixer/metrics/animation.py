@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 
 from ..animation import completed_feet, frame_times
-from ..model import Clip, Model
+from ..model import Clip, Model, Skin
 from ..planting import feet
-from ..skinning import global_transforms, local_poses, poses
+from ..skinning import global_transforms, local_poses, poses, weight_matrix
 from ..transforms import invert_affine, quat_conj, quat_mul
 
 
@@ -146,7 +146,8 @@ def stretch_edges(model: Model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     welding, zero-length ones left out, and on a dense mesh every k-th of them (in vertex
     order, so spread over the whole mesh; a 99.5th percentile over 65k edges is as good an
     estimate as over all). Returns the (k,) vertices they use, the (E, 2) edges in those
-    vertices' positions and their (E,) rest lengths."""
+    vertices' positions, their (E,) rest lengths and the vertices' (k, J) sparse weights
+    (posed at every clip: built once)."""
     from ..geometry.edges import edge_counts, weld_by_position
     p = model.mesh.positions
     e = edge_counts(weld_by_position(p)[model.mesh.triangles])[0]
@@ -157,7 +158,8 @@ def stretch_edges(model: Model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         step = -(-len(e) // MAX_EDGES)
         e, rest = e[::step], rest[::step]
     verts, local = np.unique(e, return_inverse=True)
-    return verts, local.reshape(-1, 2), rest
+    return verts, local.reshape(-1, 2), rest, weight_matrix(Skin(model.skin.joints[verts], model.skin.weights[verts]),
+                                                            model.skeleton.n_joints)
 
 
 def mesh_stretch(model: Model, clip: Clip, samples: int = 8, edges=None) -> float:
@@ -165,11 +167,11 @@ def mesh_stretch(model: Model, clip: Clip, samples: int = 8, edges=None) -> floa
     ``samples`` sampled times, the 99.5th percentile of the edge lengths posed over their
     rest lengths, the largest of the frames. A clip that only moves its joints rigidly
     scores about 1. ``edges``: :func:`stretch_edges` of the model, when already known."""
-    verts, local, rest = stretch_edges(model) if edges is None else edges
+    verts, local, rest, W = stretch_edges(model) if edges is None else edges
     if not len(rest) or not clip.tracks:
         return 1.0
     t0, t1 = clip.start, clip.end
-    P = poses(model, clip, np.linspace(t0, t1, samples) if t1 > t0 else [t0], vertices=verts, batched=True)
+    P = poses(model, clip, np.linspace(t0, t1, samples) if t1 > t0 else [t0], vertices=verts, batched=True, W=W)
     ratio = np.linalg.norm(P[:, local[:, 0]] - P[:, local[:, 1]], axis=2) / rest
     return float(np.percentile(ratio, 99.5, axis=1).max())
 

@@ -21,7 +21,7 @@ from scipy.spatial import cKDTree
 from ..geometry import native
 from ..geometry.edges import unique_ids
 from ..model import Clip, Model, Skin
-from ..skinning import lbs_many, poses, skinning_matrices
+from ..skinning import lbs_many, poses, skinning_matrices, weight_matrix
 
 NEAR_JUNCTION = 2.0   # faces this many junction edge lengths from the junction are not tested
 MAX_QUERY = 1500      # faces of a part tested per frame, at most
@@ -39,12 +39,14 @@ class Parts:
     query : per part, ((q, 3) corners of its tested faces, into ``vertices``; (q,) their rest areas)
     proxy : per part, (k, 3) triangles of its proxy, into ``vertices``
     inside : {(a, b): (q,) bool} part a's tested faces already inside part b at rest
+    weights : (n, J) sparse skin weights of ``vertices`` (posed at every clip: built once)
     """
 
     vertices: np.ndarray
     query: list
     proxy: list
     inside: dict
+    weights: object = None
 
 
 def intersection_parts(model: Model, face_model: np.ndarray) -> Parts | None:
@@ -78,7 +80,8 @@ def intersection_parts(model: Model, face_model: np.ndarray) -> Parts | None:
     proxy = [remap[p] for p in proxy]
     P = V[used]
     inside = {(a, b): _inside(P, query[a][0], proxy[b]) for a in range(len(labels)) for b in range(len(labels)) if a != b}
-    return Parts(used, query, proxy, inside)
+    W = weight_matrix(Skin(model.skin.joints[used], model.skin.weights[used]), model.skeleton.n_joints)
+    return Parts(used, query, proxy, inside, W)
 
 
 def _cluster(V: np.ndarray, F: np.ndarray, cell: float) -> np.ndarray:
@@ -113,9 +116,9 @@ def frame_shares(model: Model, clip: Clip, parts: Parts, times: np.ndarray, G: n
         v = parts.vertices
         skin = Skin(model.skin.joints[v], model.skin.weights[v])
         M = skinning_matrices(model.skeleton, G)
-        P = lbs_many(model.mesh.positions[v], skin, M)
+        P = lbs_many(model.mesh.positions[v], skin, M, parts.weights)
     else:
-        P = poses(model, clip, times, vertices=parts.vertices, batched=True)
+        P = poses(model, clip, times, vertices=parts.vertices, batched=True, W=parts.weights)
     out = np.zeros(len(times))
     for (a, b), rest in parts.inside.items():
         corners, area = parts.query[a]
