@@ -72,6 +72,7 @@ def sample(fields: list[ModelField], Q: np.ndarray, band: float | None = None, d
     """
 
     M, n = len(fields), len(Q)
+    fars = []
     dist = np.full((M, n), np.inf)
     pres = np.zeros((M, n))
     face = -np.ones((M, n), dtype=np.int64)
@@ -106,10 +107,45 @@ def sample(fields: list[ModelField], Q: np.ndarray, band: float | None = None, d
             inside = (_far_inside(f.V, f.F, Q, far, dims, band) if dims is not None
                       else native.fast_winding_number(f.V, f.F, Q[far]) > 0.5)
             dist[i, far] = np.where(inside, -band, band)
+            fars.append((i, far))
+    # The nearest vertex's presence at far voxels, where the blend reads it (issue 17: most
+    # far voxels of a dense grid do not need this query).
+    need = presence_needed(dist, band) if band is not None else None
+    for i, far in fars:
+        ask = far if need is None else far & need[i]
+        if ask.any():
+            f = fields[i]
             used = unique_ids(f.F)
-            _, k = cKDTree(f.V[used]).query(Q[far], workers=-1)
-            pres[i, far] = f.presence[used[k]]
+            _, k = cKDTree(f.V[used]).query(Q[ask], workers=-1)
+            pres[i, ask] = f.presence[used[k]]
     return Samples(dist, pres, face, bary)
+
+
+def presence_needed(dist: np.ndarray, band: float) -> np.ndarray:
+    """(M, Q) bool: where :func:`blend` can depend on a model's presence, given the samples'
+    distances ``dist`` (M, Q) (``±band`` at far points, infinite for a model with no faces).
+
+    One model: the blend is its distance. Two: where both are far with one sign the blend
+    is that ``±band`` whatever the presences; where one model has no faces the other's
+    distance is the blend, unless the empty one comes first and the other's presence is 0
+    (then its rank ties with the empty model's), so only that order needs it. Three or more:
+    everywhere."""
+    M, n = dist.shape
+    if M == 1:
+        return np.zeros((1, n), dtype=bool)
+    if M > 2:
+        return np.ones((M, n), dtype=bool)
+    empty = ~np.isfinite(dist).any(axis=1)
+    if empty.all():
+        return np.zeros((2, n), dtype=bool)
+    if empty.any():
+        out = np.zeros((2, n), dtype=bool)
+        if empty[0]:
+            out[1] = True
+        return out
+    far = np.abs(dist) >= band
+    settled = far.all(axis=0) & (np.sign(dist[0]) == np.sign(dist[1]))
+    return np.broadcast_to(~settled, (2, n))
 
 
 def _far_inside(V: np.ndarray, F: np.ndarray, Q: np.ndarray, far: np.ndarray, dims, band: float,
@@ -147,7 +183,8 @@ def _far_inside(V: np.ndarray, F: np.ndarray, Q: np.ndarray, far: np.ndarray, di
     # grid's last voxel).
     c = [np.minimum(np.searchsorted(a, v, side="right") - 1, len(a) - 2)
          for a, v in zip(lat, (idx % nx, (idx // nx) % ny, idx // (nx * ny)))]
-    at = np.stack([np.ravel_multi_index((c[0] + a, c[1] + b, c[2] + e), shape)
+    base = (c[0] * shape[1] + c[1]) * shape[2] + c[2]             # the cell's lowest corner, C order
+    at = np.stack([base + ((a * shape[1] + b) * shape[2] + e)
                    for a in (0, 1) for b in (0, 1) for e in (0, 1)])          # (8, k) corners
     cw = w.ravel()[at]
     sure = ok.ravel()[at].all(axis=0) & (np.ptp(cw, axis=0) < spread)

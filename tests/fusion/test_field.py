@@ -111,3 +111,33 @@ def test_far_signs_from_the_lattice_are_the_exact_signs():
             native.fast_winding_number = real
         assert np.array_equal(got, exact)
         assert exact.any() and sum(calls) < 0.5 * far.sum(), (sum(calls), far.sum())
+
+
+def test_presence_is_measured_wherever_the_blend_reads_it():
+    """Far points whose presence presence_needed leaves out blend the same whatever that
+    presence is: the same sign everywhere (marching cubes reads no more where no neighbour
+    changes sign), the same value wherever some model's presence is needed."""
+    from skinmixer.fusion.field import presence_needed
+    rng = np.random.default_rng(8)
+    band, n = 8.0, 4000
+    for M, empty in ((1, None), (2, None), (2, 0), (2, 1), (3, None)):
+        near = rng.random((M, n)) < 0.3
+        dist = np.where(near, rng.uniform(-band, band, (M, n)), np.where(rng.random((M, n)) < 0.5, -band, band))
+        if empty is not None:
+            dist[empty] = np.inf
+        pres = np.where(rng.random((M, n)) < 0.5, rng.integers(0, 2, (M, n)).astype(float), rng.random((M, n)))
+        if empty is not None:
+            pres[empty] = 0.0
+        s = Samples(dist, pres, -np.ones((M, n), dtype=np.int64), np.zeros((M, n, 3)))
+        need = presence_needed(dist, band)
+        other = np.where(need | near, pres, rng.random((M, n)))
+        if empty is not None:
+            other[empty] = 0.0
+        union = np.zeros((M, M), dtype=bool)
+        for u in (union, ~np.eye(M, dtype=bool)):
+            a = blend(s, u, 6.0)
+            b = blend(Samples(dist, other, s.face, s.bary), u, 6.0)
+            assert np.array_equal(np.sign(a), np.sign(b)), (M, empty)
+            # One model, or one with no faces: the other's distance, to the bit, everywhere.
+            read = need.any(axis=0) | (M == 1 or empty is not None)
+            assert np.array_equal(a[read], b[read]), (M, empty)
