@@ -67,6 +67,7 @@ def model_info(model: Model) -> dict:
     tris = canon[mesh.triangles]
     comps = face_components(tris, mesh.n_vertices)
     lo, hi, rest = rest_bounds(model)
+    up = up_axis_guess(rest)
     return {
         "name": model.name,
         "joints": joints,
@@ -86,8 +87,8 @@ def model_info(model: Model) -> dict:
         },
         "bbox": {"min": lo.tolist(), "max": hi.tolist(), "size": (hi - lo).tolist(),
                  "diagonal": float(np.linalg.norm(hi - lo))},
-        "up_axis_guess": up_axis_guess(rest),
-        "height": float((hi - lo)[AXES.index(up_axis_guess(rest)[1])]),
+        "up_axis_guess": up,
+        "height": float((hi - lo)[AXES.index(up[1])]),
         "units": "m",
     }
 
