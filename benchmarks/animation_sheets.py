@@ -2,11 +2,12 @@
 mix mixed with the term off and with the defaults, then 8 frames of one clip of each
 rendered side by side, with the clip's figures.
 
-    python benchmarks/animation_sheets.py [--issue 15|16] [--out docs] [--gif]
+    python benchmarks/animation_sheets.py [--issue 15|16|lift] [--out docs] [--gif]
 
 ``--issue 15``: the activity term (``completion.activity`` 0 before), OUT/anim_<mix>_*.png;
 ``--issue 16``: the gait and the planted feet (``completion.gait`` and ``plant`` 0 before),
-OUT/anim16_<mix>_*.png, and with ``--gif`` an animated GIF of each clip too. Prints a
+OUT/anim16_<mix>_*.png, and with ``--gif`` an animated GIF of each clip too; ``--issue lift``:
+the lift over the floor (``completion.lift`` 0 before), OUT/lift_<mix>_*.png. Prints a
 Markdown table for docs/animation.md. Needs ../shared/assets (or $SKINMIXER_ASSETS).
 """
 
@@ -32,6 +33,9 @@ ISSUES = {
             ("deer_taur", "hum.CharacterArmature|Run", 80.0), ("wolf_taur", "mech.Walk", 80.0)],
            {"gait": 0.0, "plant": 0.0},
            ("foot_slide", "foot_below_ground", "local_jitter_ratio", "angular_jitter_ratio", "mesh_stretch"), "anim16"),
+    "lift": ([("deer_taur", "hum.CharacterArmature|Run_Back", 80.0), ("wolf_taur", "mech.Death", 80.0)],
+             {"lift": 0.0},
+             ("foot_below_ground", "foot_slide", "local_jitter_ratio", "angular_jitter_ratio", "mesh_stretch"), "lift"),
 }
 
 

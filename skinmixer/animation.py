@@ -29,7 +29,7 @@ import numpy as np
 from .model import Clip, Track
 from .plan import Plan
 from .options import Completion
-from .planting import feet, ground_velocity, plant_feet, rest_heights
+from .planting import feet, ground_velocity, lift_above_ground, plant_feet, rest_heights
 from .secondary import add_secondary
 from .skinning import global_transforms, local_poses, tree_products
 from .transforms import (continuous_signs, decompose_matrix, invert_affine, matrix_to_quat, quat_mul,
@@ -269,6 +269,9 @@ def transfer_clip(plan: Plan, model_name: str, clip: Clip, fps: int = FPS, candi
     if ground is not None and opt.plant > 0:
         # The completed legs' feet held on the treadmill their chosen frames stride on.
         plant_feet(sk_r, out, completed_feet(plan, np.nonzero(~driven)[0], candidates), ~driven, ground, opt.plant)
+    if opt.lift > 0 and not len(completed_feet(plan, np.nonzero(driven)[0], candidates)):
+        # A driver with no legs of its own: the legs it rides stay over the floor.
+        lift_above_ground(sk_r, out, completed_feet(plan, np.nonzero(~driven)[0], candidates), opt.lift)
     if opt.secondary > 0 and not driven.all():
         add_secondary(sk_r, out, ~driven, opt.secondary)
     return out

@@ -129,6 +129,9 @@ class Completion:
     plant: float = _opt(1.0, 0.0, 1.0, "how far the feet of completed legs are held on the ground where they "
                                        "touch it, and kept above it, by IK (issue 16): 0 leaves them as the "
                                        "chosen keyframes put them")
+    lift: float = _opt(1.0, 0.0, 1.0, "how far the whole character rises where a foot of the completed legs "
+                                      "would go under the floor and the driver has no legs of its own (IK-style "
+                                      "hooves under a crouching rider; issue 16): 0 leaves it")
 
 
 def _number(x) -> bool:

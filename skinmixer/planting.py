@@ -22,7 +22,7 @@ import functools
 import numpy as np
 
 from .joint_names import role, sides
-from .model import Clip
+from .model import Clip, Track
 from .skinning import local_poses, tree_products, with_ancestors
 from .transforms import continuous_signs, matrix_to_quat, quat_conj, quat_mul, quat_normalize, trs_to_matrix
 
@@ -402,3 +402,49 @@ def _smoothed(x: np.ndarray, passes: int = 2) -> np.ndarray:
         if len(x) >= 3:
             x[1:-1] = 0.25 * x[:-2] + 0.5 * x[1:-1] + 0.25 * x[2:]
     return x
+
+
+def lift_above_ground(skeleton, clip: Clip, foot: np.ndarray, weight: float = 1.0) -> float:
+    """Raise the whole character, in place, in the frames where a foot of its completed legs
+    would go under the ground (the lowest rest height of ``foot`` (f,)): every root's
+    translation gets the lift, so nothing moves relative to anything else, only the body
+    over the floor. For legs the IK cannot plant (IK-style rigs: a hoof on a target joint
+    hanging off the root, moved by translation keys) under a driver that has no legs of its
+    own: its crouch lowers the body its completed legs carry (issue 16: no foot more than
+    0.5 % of the diagonal under the floor).
+
+    The lift is the depth under the floor, spread over ``BLEND`` frames each way (a running
+    maximum, then a running mean, so it is never less than the depth) and scaled by
+    ``weight``; every track of the clip on the same times. Returns the largest lift.
+    """
+    if weight <= 0 or not len(foot) or not clip.tracks:
+        return 0.0
+    times = clip.tracks[0].times
+    if len(times) < 2 or any(len(tr.times) != len(times) or tr.interpolation == "CUBICSPLINE" for tr in clip.tracks):
+        return 0.0
+    y = rest_heights(skeleton)
+    low = _globals(skeleton, clip, times, np.asarray(foot, dtype=np.int64))[:, :, 1, 3].min(axis=1)
+    depth = np.maximum(float(y[foot].min()) - low, 0.0)
+    if depth.max() <= 1e-5 * (float(np.ptp(y)) or 1.0):
+        return 0.0
+    lift = weight * _envelope(depth, BLEND)
+    trans = {tr.joint: tr for tr in clip.tracks if tr.path == "translation"}
+    up = np.zeros((len(times), 3))
+    up[:, 1] = lift
+    for k in np.nonzero(skeleton.parents < 0)[0].tolist():
+        if k in trans:
+            trans[k].values = trans[k].values + up
+        else:
+            clip.tracks.append(Track(k, "translation", times.copy(), skeleton.translations[k] + up))
+    return float(lift.max())
+
+
+def _envelope(x: np.ndarray, w: int) -> np.ndarray:
+    """(T,) a smooth curve never under x (T,): the maximum over each frame's window of w
+    frames each way, then the mean of that over the same window (each mean's window holds
+    the frame whose maximum covered x there)."""
+    n = len(x)
+    lo, hi = np.maximum(np.arange(n) - w, 0), np.minimum(np.arange(n) + w, n - 1)
+    top = np.array([x[a:b + 1].max() for a, b in zip(lo, hi)])
+    c = np.r_[0.0, np.cumsum(top)]
+    return (c[hi + 1] - c[lo]) / (hi - lo + 1)

@@ -90,4 +90,6 @@ def test_game_mix_clips_keep_their_own_parts_exact(name):
              "name": name})
     clips = r.report["animations"]
     assert clips and max(a["far_field_error"] for a in clips) < 1e-5
+    # Issue 16: the taur's hooves (IK targets) stay over the floor under the rider's crouches.
+    assert max(a["foot_below_ground"] for a in clips) <= 0.005
     assert sum(a["frozen_fraction"] >= 0.5 for a in clips) <= max(1, len(clips) // 20)

@@ -5,8 +5,8 @@ import pytest
 
 from conftest import mixed, mixed_sample, real_mix
 from skinmixer.model import Clip, Skeleton, Track
-from skinmixer.planting import (clean_runs, contact_frames, feet, ground_velocity, plant_feet, plant_targets,
-                                rest_heights, two_bone_ik, SOFT)
+from skinmixer.planting import (BLEND, clean_runs, contact_frames, feet, ground_velocity, lift_above_ground,
+                                plant_feet, plant_targets, rest_heights, two_bone_ik, SOFT)
 from skinmixer.skinning import global_transforms, local_poses
 from skinmixer.transforms import quat_normalize, trs_to_matrix
 
@@ -197,6 +197,36 @@ def test_ground_velocity_is_the_treadmill_of_a_walk():
     clip = Clip("walk", [Track(3, "translation", times, np.stack([0 * z, y, z], axis=1))])
     v = ground_velocity(sk, clip, times)
     assert v[2] == pytest.approx(-0.5, abs=0.02) and abs(v[0]) < 1e-9 and v[1] == 0.0
+
+
+def test_a_hoof_on_an_ik_target_lifts_the_whole_body_over_the_floor():
+    """An IK-style hoof (a root of its own, moved by translation keys) dipping 0.1 under the
+    floor for five frames: every root rises by at least the depth there, never under it,
+    smoothly, and nothing moves relative to anything else; far from the dip nothing moves."""
+    names = ["body", "leg", "hoof_target"]
+    t = np.array([[0, 1.0, 0], [0, -0.5, 0], [0.2, 0.0, 0]])
+    r = np.tile([0, 0, 0, 1.0], (3, 1))
+    sk = Skeleton(names, np.array([-1, 0, -1]), t, r, np.ones((3, 3)), np.zeros((3, 4, 4)))
+    sk.bind_matrices = global_transforms(sk, t[None], r[None], np.ones((1, 3, 3)))[0]
+    T = 60
+    times = np.arange(T) / 30.0
+    hoof = np.tile(t[2], (T, 1))
+    hoof[30:35, 1] = -0.1
+    body = np.tile(t[0], (T, 1))
+    body[:, 2] = np.linspace(0, 1, T)
+    clip = Clip("crouch", [Track(0, "translation", times, body.copy()), Track(2, "translation", times, hoof.copy())])
+    before = global_transforms(sk, *local_poses(sk, clip, times))
+    lift = lift_above_ground(sk, clip, np.array([2]))
+    after = global_transforms(sk, *local_poses(sk, clip, times))
+    assert lift == pytest.approx(0.1) and after[:, 2, 1, 3].min() >= -1e-12
+    up = after[:, :, :3, 3] - before[:, :, :3, 3]
+    assert np.allclose(up[:, :, [0, 2]], 0) and np.allclose(up[:, :, 1], up[:, :1, 1])     # one rigid lift
+    assert (up[:, 0, 1] >= 0).all() and np.abs(np.diff(up[:, 0, 1])).max() < 0.1 / 3
+    assert np.allclose(up[:30 - 2 * BLEND, 0, 1], 0) and np.allclose(up[35 + 2 * BLEND:, 0, 1], 0)
+    # Feet over the floor, or the weight 0: nothing to do.
+    assert lift_above_ground(sk, clip, np.array([2])) == 0.0
+    clip2 = Clip("crouch", [Track(2, "translation", times, hoof.copy())])
+    assert lift_above_ground(sk, clip2, np.array([2]), weight=0.0) == 0.0
 
 
 def test_sample_centaur_legs_stay_above_ground():
