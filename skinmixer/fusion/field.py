@@ -87,7 +87,7 @@ def sample(fields: list[ModelField], Q: np.ndarray, band: float | None = None, d
             # Only the points of blocks that come within the band are asked: a block whose
             # centre is farther than the band plus its half-diagonal holds no point within
             # the band (those would come back unmatched anyway).
-            ask = _within(Q, f.V, f.F, band)
+            ask = _within(Q, f.V, f.F, band, grid_dims=dims)
             S = np.full(n, np.nan)
             I = -np.ones(n, dtype=np.int64)
             C = np.zeros((n, 3))
@@ -194,19 +194,34 @@ def _far_inside(V: np.ndarray, F: np.ndarray, Q: np.ndarray, far: np.ndarray, di
     return out
 
 
-def _within(Q: np.ndarray, V: np.ndarray, F: np.ndarray, band: float, side: float = 0.25) -> np.ndarray:
+def _within(Q: np.ndarray, V: np.ndarray, F: np.ndarray, band: float, side: float = 0.25,
+            grid_dims=None) -> np.ndarray:
     """(k,) indices of the points Q (n, 3) whose block (cubes of ``side`` x ``band``) comes
     within ``band`` of the mesh (V, F): the centre's unsigned distance, bounded, at most the
     band plus the block's half-diagonal. Every point within the band is among them. (Smaller
     blocks ask fewer points beyond the band, which come back unmatched: a quarter of the
-    band asks 17 % fewer than half of it did on the 16x centaur, for the same samples.)"""
+    band asks 17 % fewer than half of it did on the 16x centaur, for the same samples.)
+    ``grid_dims``: Q is :func:`grid`'s voxels of that shape (blocks found without a sort)."""
     s = side * band
-    key = np.floor((Q - Q.min(axis=0)) / s).astype(np.int64)
-    dims = key.max(axis=0) + 1
-    flat = (key[:, 0] * dims[1] + key[:, 1]) * dims[2] + key[:, 2]
-    blocks, inverse = np.unique(flat, return_inverse=True)
+    if grid_dims is not None:
+        # Grid voxels (x fastest): each axis's block index from that axis's coordinates, the
+        # same arithmetic per point as below, then every block is there (a block spans more
+        # than a voxel) and a point's flat block index is its own inverse.
+        nx, ny, nz = grid_dims
+        axes = (Q[:nx, 0], Q[:nx * ny:nx, 1], Q[::nx * ny, 2])
+        kx, ky, kz = (np.floor((a - a.min()) / s).astype(np.int64) for a in axes)
+        dims = np.array([kx.max(), ky.max(), kz.max()]) + 1
+        inverse = ((kx[None, None, :] * dims[1] + ky[None, :, None]) * dims[2] + kz[:, None, None]).ravel()
+        blocks = np.arange(int(np.prod(dims)))
+        lo = np.array([a.min() for a in axes])
+    else:
+        lo = Q.min(axis=0)
+        key = np.floor((Q - lo) / s).astype(np.int64)
+        dims = key.max(axis=0) + 1
+        flat = (key[:, 0] * dims[1] + key[:, 1]) * dims[2] + key[:, 2]
+        blocks, inverse = np.unique(flat, return_inverse=True)
     ijk = np.stack([blocks // (dims[1] * dims[2]), (blocks // dims[2]) % dims[1], blocks % dims[2]], axis=1)
-    centres = Q.min(axis=0) + (ijk + 0.5) * s
+    centres = lo + (ijk + 0.5) * s
     reach = band + 0.5 * s * np.sqrt(3.0)
     d = native.signed_distance(centres, V, F, native.SIGNED_DISTANCE_TYPE_UNSIGNED,
                                lower_bound=-reach, upper_bound=reach)[0]

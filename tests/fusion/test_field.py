@@ -29,9 +29,10 @@ def test_banded_samples_ask_only_blocks_near_the_surface_with_the_same_values():
     from skinmixer.fusion.field import _within
     from skinmixer.geometry import native
     V, F = _sphere()
-    pts, _, _ = grid(-np.ones(3) * 2.0, np.ones(3) * 2.0, 0.05)
+    pts, dims, _ = grid(-np.ones(3) * 2.0, np.ones(3) * 2.0, 0.05)
     band = 0.2
     ask = _within(pts, V, F, band)
+    assert np.array_equal(_within(pts, V, F, band, grid_dims=dims), ask)     # the grid's blocks without a sort
     S = native.signed_distance(pts, V, F, native.SIGNED_DISTANCE_TYPE_FAST_WINDING_NUMBER,
                                lower_bound=-band, upper_bound=band)[0]
     assert np.isin(np.nonzero(np.isfinite(S))[0], ask).all() and len(ask) < 0.5 * len(pts)
