@@ -23,7 +23,7 @@ import numpy as np
 
 from .coarsen import coarsen
 from .edges import edge_keys, face_edges
-from .normals import vertex_normals
+from .normals import scatter_add, vertex_normals
 from .vec3 import NEXT, cross, cross3, length, norm3
 
 SPLIT = 1.4       # split edges longer than 1.4 x the local target
@@ -272,8 +272,7 @@ def _relax(V, F, fixed, project, strength=0.5):
     n = len(V)
     e = face_edges(F)
     e = np.vstack([e, e[:, ::-1]])
-    nb_sum = np.zeros_like(V)
-    np.add.at(nb_sum, e[:, 0], V[e[:, 1]])
+    nb_sum = scatter_add(e[:, 0], V[e[:, 1]], n)
     deg = np.bincount(e[:, 0], minlength=n)[:, None]
     centroid = nb_sum / np.maximum(deg, 1)
     vn = vertex_normals(V, F)

@@ -23,3 +23,14 @@ def test_area_normals_and_degenerate_faces():
     fn = face_normals(V, F)
     assert np.allclose(fn[0], [0, 0, 1]) and np.allclose(fn[1], 0)
     assert np.allclose(vertex_normals(V, F)[3], 0)           # only on the degenerate face
+
+
+def test_scatter_add_is_add_at_to_the_bit():
+    """Sums by index as np.add.at into zeros gives them, in the same order."""
+    from skinmixer.geometry.normals import scatter_add
+    rng = np.random.default_rng(9)
+    idx, v = rng.integers(0, 50, 4000), rng.normal(size=(4000, 3))
+    ref = np.zeros((60, 3))
+    np.add.at(ref, idx, v)
+    assert np.array_equal(scatter_add(idx, v, 60), ref)
+    assert scatter_add(np.zeros(0, dtype=np.int64), np.zeros((0, 3)), 4).shape == (4, 3)
