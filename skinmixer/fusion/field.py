@@ -177,7 +177,8 @@ def _far_inside(V: np.ndarray, F: np.ndarray, Q: np.ndarray, far: np.ndarray, di
     li, lj, lk = np.meshgrid(*lat, indexing="ij")
     corner = (li + nx * (lj + ny * lk)).ravel(order="F")           # x fastest, like the grid
     shape = tuple(len(a) for a in lat)
-    w = native.fast_winding_number(V, F, Q[corner]).reshape(shape, order="F")
+    winding = native.winding_tree(V, F)                             # the lattice, then the unsure voxels
+    w = winding(Q[corner]).reshape(shape, order="F")
     ok = far[corner].reshape(shape, order="F") & (np.abs(w - 0.5) > margin)
     # Each far voxel's cell: the lattice index at or below it (the last cell ends at the
     # grid's last voxel).
@@ -190,7 +191,7 @@ def _far_inside(V: np.ndarray, F: np.ndarray, Q: np.ndarray, far: np.ndarray, di
     sure = ok.ravel()[at].all(axis=0) & (np.ptp(cw, axis=0) < spread)
     out = cw[0] > 0.5
     if (~sure).any():
-        out[~sure] = native.fast_winding_number(V, F, Q[idx[~sure]]) > 0.5
+        out[~sure] = winding(Q[idx[~sure]]) > 0.5
     return out
 
 

@@ -52,6 +52,21 @@ def distance_tree(V, F):
     return query
 
 
+def winding_tree(V, F):
+    """libigl's fast winding number hierarchy over V (m, 3), F (k, 3), built once: the
+    returned f(Q (n, 3)) -> (n,) is :func:`fast_winding_number` against that mesh (the same
+    numbers) without building the hierarchy again at every query."""
+    n = "FastWindingNumberBVH"
+    V = _points(n, "the mesh", V)
+    F = _faces(n, F, len(V))
+    tree = igl.FastWindingNumberBVH()
+    tree.init(V, F)
+
+    def query(Q):
+        return tree.winding_number(_points(n, "the query points", Q))
+    return query
+
+
 def fast_winding_number(V, F, Q):
     """igl.fast_winding_number(V (m, 3), F (k, 3), Q (n, 3)) -> (n,) winding numbers."""
     n = "fast_winding_number"

@@ -36,11 +36,14 @@ NEAREST = 32
 @dataclass
 class Cut:
     """The inputs' cut points ``points`` (k, 3) with the local edge length ``scale`` (k,)
-    there, and per input its kept faces ``kept`` (F_i,) bool."""
+    there, per input its kept faces ``kept`` (F_i,) bool, and ``trees``: per input the
+    winding number of its kept faces (:func:`~skinmixer.geometry.native.winding_tree`),
+    where it was asked."""
 
     points: np.ndarray
     scale: np.ndarray
     kept: list[np.ndarray]
+    trees: dict = dataclasses.field(default_factory=dict)
 
     def edges_away(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q,) distance of each point of Q (q, 3) to the cut in local edge lengths: the
@@ -88,7 +91,7 @@ def input_cut(plan, names: list[str], bases: dict | None = None) -> Cut | None:
         # A scrap cut off from its part (a hoof weighted to an IK joint the remove keeps) is
         # not the kept side: the fusion drops it too.
         kept.append(drop_stubs(side & (p.decided < 0), p, params.stub) | (p.decided == 1))
-    pts, scale = [], []
+    pts, scale, trees = [], [], {}
     for i, (n, p) in enumerate(zip(names, pres)):
         V = plan.models[n].mesh.positions
         here = [isoline_points(V, p.tris[p.decided < 0], p.presence)]
@@ -104,7 +107,9 @@ def input_cut(plan, names: list[str], bases: dict | None = None) -> Cut | None:
                 used = unique_ids(T[inbox[T].any(axis=1)])
                 w = np.zeros(len(V))
                 if len(used):
-                    w[used] = native.fast_winding_number(OV, OT, V[used])
+                    if j not in trees:
+                        trees[j] = native.winding_tree(OV, OT)
+                    w[used] = trees[j](V[used])
                 here.append(isoline_points(V, T, w))
         here = np.vstack(here)
         if len(here):
@@ -114,7 +119,7 @@ def input_cut(plan, names: list[str], bases: dict | None = None) -> Cut | None:
             scale.append(vertex_edge_length(V, p.tris, at=used[k])[used[k]])
     if not pts:
         return None
-    return Cut(np.vstack(pts), np.concatenate(scale), kept)
+    return Cut(np.vstack(pts), np.concatenate(scale), kept, trees)
 
 
 def junction_reach(plan, names: list[str], cut: Cut, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -172,7 +177,10 @@ def seam_band(plan, model: Model, junction: np.ndarray, provenance: tuple[np.nda
                     c = (m.positions[t[:, 0]] + m.positions[t[:, 1]] + m.positions[t[:, 2]]) / 3.0
                 ask = np.nonzero(far & ((c >= lo) & (c <= hi)).all(axis=1))[0]
                 if len(ask):
-                    far[ask] &= native.fast_winding_number(om.positions, T, c[ask]) < 0.5
+                    # The same kept faces as the cut's (welded corners: the same positions).
+                    if j not in cut.trees:
+                        cut.trees[j] = native.winding_tree(om.positions, T)
+                    far[ask] &= cut.trees[j](c[ask]) < 0.5
         out["kept_far_faces"] += int(far.sum())
         out["kept_far_verbatim"] += int(np.isin(idx[far], face_source[face_model == i]).sum())
     return out

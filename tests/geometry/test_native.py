@@ -40,3 +40,11 @@ def test_nothing_else_calls_libigl():
     users = sorted(p.relative_to(ROOT).as_posix() for p in (ROOT / "skinmixer").rglob("*.py")
                    if "import igl" in p.read_text())
     assert users == ["skinmixer/geometry/native.py"]
+
+
+def test_a_winding_tree_gives_the_winding_numbers_of_one_call():
+    """The hierarchy built once answers as fast_winding_number does, to the bit."""
+    Q = np.random.default_rng(2).normal(size=(300, 3))
+    query = native.winding_tree(V, F)
+    assert np.array_equal(query(Q), native.fast_winding_number(V, F, Q))
+    assert np.array_equal(query(Q[:7]), native.fast_winding_number(V, F, Q[:7]))
