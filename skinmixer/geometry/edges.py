@@ -41,6 +41,15 @@ def unique_ids(x: np.ndarray) -> np.ndarray:
     return s[np.r_[True, s[1:] != s[:-1]]] if s.size else s
 
 
+def sorted_member(sorted_keys: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """(k,) bool: is each of ``q`` (k,) in the sorted array ``sorted_keys``? (binary search:
+    edge keys tested against a mesh's, where Python sets of tuples cost 10x more)"""
+    if not len(sorted_keys):
+        return np.zeros(len(q), dtype=bool)
+    at = np.minimum(np.searchsorted(sorted_keys, q), len(sorted_keys) - 1)
+    return sorted_keys[at] == q
+
+
 def unique_pairs(e: np.ndarray, return_inverse: bool = False, return_counts: bool = False):
     """``np.unique(e, axis=0)`` for (n, 2) non-negative integer pairs, several times faster
     (one int64 key per pair, a 1-D unique), in the same lexicographic order.

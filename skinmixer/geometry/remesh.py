@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from .coarsen import coarsen
-from .edges import edge_keys, face_edges
+from .edges import edge_keys, face_edges, sorted_member
 from .normals import scatter_add, vertex_normals
 from .vec3 import NEXT, cross, cross3, length, norm3
 
@@ -222,7 +222,7 @@ def _flip(V, F, boundary_verts, forbidden, E):
     u, w = t0[rows, (k0 + 1) % 3], t0[rows, (k0 + 2) % 3]      # face 0 is (c, u, w), edge u-w = a-b
     cd = np.minimum(c, d) * E.n + np.maximum(c, d)
     fkeys = np.array(sorted(x * E.n + y for x, y in forbidden), dtype=np.int64)
-    ok = (c != d) & ~_member(E.key, cd) & ~_member(fkeys, cd)
+    ok = (c != d) & ~sorted_member(E.key, cd) & ~sorted_member(fkeys, cd)
     n0 = cross(V[u] - V[c], V[w] - V[c])
     n1 = cross(V[d] - V[c], V[w] - V[c])
     n2 = cross(V[u] - V[c], V[d] - V[c])
@@ -258,14 +258,6 @@ def _flip(V, F, boundary_verts, forbidden, E):
             val[x] += dv
         count += 1
     return F, count
-
-
-def _member(sorted_keys: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """(k,) bool: is each of ``q`` in the sorted array ``sorted_keys``?"""
-    if not len(sorted_keys):
-        return np.zeros(len(q), dtype=bool)
-    at = np.minimum(np.searchsorted(sorted_keys, q), len(sorted_keys) - 1)
-    return sorted_keys[at] == q
 
 
 def _relax(V, F, fixed, project, strength=0.5):

@@ -13,7 +13,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..geometry.components import contact_bodies, face_components
-from ..geometry.edges import edge_counts, edge_keys, face_edges, face_pairs, unique_ids, weld_by_position
+from ..geometry.edges import (edge_counts, edge_keys, face_edges, face_pairs, sorted_member, unique_ids,
+                              weld_by_position)
 from ..geometry.loops import border_loops
 from ..geometry.quality import dihedral_angles, folded_edges, min_angles
 from ..geometry.sizing import border_sizing
@@ -93,14 +94,6 @@ def _edge_keys(P: np.ndarray, edges: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(pair).view(np.dtype((np.void, 24))).ravel()
 
 
-def _member(sorted_keys: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """(k,) bool: is each of ``q`` in the sorted array ``sorted_keys``?"""
-    if not len(sorted_keys):
-        return np.zeros(len(q), dtype=bool)
-    at = np.minimum(np.searchsorted(sorted_keys, q), len(sorted_keys) - 1)
-    return sorted_keys[at] == q
-
-
 def _input_topology(inputs: list[Mesh], face_model: np.ndarray, face_source: np.ndarray) -> dict:
     """Non-manifold edges, border loops (and how many survive whole) and border edges of
     the inputs, after welding each by position."""
@@ -124,8 +117,8 @@ def _input_topology(inputs: list[Mesh], face_model: np.ndarray, face_source: np.
             # An open chain (non-manifold input) or a one-vertex pinch has closing "edges"
             # that are no edges: only its real edges must all be kept.
             ring = np.sort(np.stack([loop, np.roll(loop, -1)], axis=1), axis=1)
-            real = (ring[:, 0] * n + ring[:, 1])[_member(in_keys, ring[:, 0] * n + ring[:, 1])]
-            surviving += bool(_member(kept_keys, real).all()) if len(real) else bool(kept_verts[loop].any())
+            real = (ring[:, 0] * n + ring[:, 1])[sorted_member(in_keys, ring[:, 0] * n + ring[:, 1])]
+            surviving += bool(sorted_member(kept_keys, real).all()) if len(real) else bool(kept_verts[loop].any())
     return {"non_manifold": nm, "loops": loops_in, "surviving": surviving,
             "border": np.concatenate(border) if border else np.zeros(0, dtype=np.dtype((np.void, 24)))}
 
