@@ -101,8 +101,10 @@ def _first_of_equal_rows(V: np.ndarray) -> np.ndarray:
     Rows are grouped by a 64-bit hash of their bits, sorted (one int64 sort: 4-5x faster
     than sorting the 24-byte rows themselves); rows that share a hash must be equal, which
     is checked, and a collision falls back to the exact sort of the rows."""
-    if V.ndim != 2 or not len(V):
-        return np.arange(len(V), dtype=np.int64)
+    if not len(V):
+        return np.zeros(0, dtype=np.int64)
+    if V.ndim != 2:
+        return _first_by_sort(V)
     bits = V.view(np.uint64).reshape(len(V), -1)
     key = _row_hash(bits)
     order = np.argsort(key)
@@ -110,14 +112,17 @@ def _first_of_equal_rows(V: np.ndarray) -> np.ndarray:
     same_key = ko[1:] == ko[:-1]
     pairs = np.nonzero(same_key)[0]
     if (bits[order[pairs]] != bits[order[pairs + 1]]).any():
-        rows = V.view(np.dtype((np.void, V.dtype.itemsize * V.shape[1]))).ravel()
-        _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
-        return first[inverse.reshape(-1)].astype(np.int64)
+        return _first_by_sort(V.view(np.dtype((np.void, V.dtype.itemsize * V.shape[1]))).ravel())
     starts = np.nonzero(np.r_[True, ~same_key])[0]        # runs of equal rows, in sorted order
     first = np.minimum.reduceat(order, starts)             # each run's smallest index
     out = np.empty(len(V), dtype=np.int64)
     out[order] = np.repeat(first, np.diff(np.r_[starts, len(V)]))
     return out
+
+
+def _first_by_sort(rows: np.ndarray) -> np.ndarray:
+    _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
+    return first[inverse.reshape(-1)].astype(np.int64)
 
 
 def _row_hash(bits: np.ndarray) -> np.ndarray:

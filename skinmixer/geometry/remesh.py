@@ -52,10 +52,10 @@ class _Edges:
         self.ptr = np.r_[start, len(sk)]
         self.count = np.diff(self.ptr)
         self.first = order[start]                  # stable: the smallest position of the edge
-        self._face = order // 3
+        self.slot_face = order // 3         # the face of each edge slot, slots grouped by edge (ptr)
 
     def faces(self, e: int) -> list[int]:
-        return self._face[self.ptr[e]:self.ptr[e + 1]].tolist()
+        return self.slot_face[self.ptr[e]:self.ptr[e + 1]].tolist()
 
     def border(self) -> tuple[set, set]:
         """Border edges (one face) as {(a, b)} and their vertices."""
@@ -213,7 +213,7 @@ def _flip(V, F, boundary_verts, forbidden, E):
     e = np.flatnonzero(E.count == 2)
     e = e[np.argsort(E.first[e], kind="stable")]
     a, b = E.a[e], E.b[e]
-    f0, f1 = E._face[E.ptr[e]], E._face[E.ptr[e] + 1]
+    f0, f1 = E.slot_face[E.ptr[e]], E.slot_face[E.ptr[e] + 1]
     t0, t1 = F[f0], F[f1]
     k0 = np.argmax((t0 != a[:, None]) & (t0 != b[:, None]), axis=1)
     k1 = np.argmax((t1 != a[:, None]) & (t1 != b[:, None]), axis=1)
