@@ -445,6 +445,9 @@ def _envelope(x: np.ndarray, w: int) -> np.ndarray:
     the frame whose maximum covered x there)."""
     n = len(x)
     lo, hi = np.maximum(np.arange(n) - w, 0), np.minimum(np.arange(n) + w, n - 1)
-    top = np.array([x[a:b + 1].max() for a, b in zip(lo, hi)])
+    top = x.copy()
+    for s in range(1, min(w, n - 1) + 1):          # the window's maximum, one shift at a time
+        top[:-s] = np.maximum(top[:-s], x[s:])
+        top[s:] = np.maximum(top[s:], x[:-s])
     c = np.r_[0.0, np.cumsum(top)]
     return (c[hi + 1] - c[lo]) / (hi - lo + 1)

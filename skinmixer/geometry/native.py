@@ -41,14 +41,10 @@ def distance_tree(V, F):
     closest is :func:`point_mesh_squared_distance` against that mesh (the same results)
     without rebuilding the tree at every query (the remesher projects onto one shape 15
     times)."""
-    n = "AABB"
-    V = _points(n, "the mesh", V)
-    F = _faces(n, F, len(V))
-    tree = igl.AABB()
-    tree.init(V, F)
+    V, F, tree = _built("AABB", igl.AABB, V, F)
 
     def query(P):
-        return tree.squared_distance(V, F, _points(n, "the query points", P))
+        return tree.squared_distance(V, F, _points("AABB", "the query points", P))
     return query
 
 
@@ -56,15 +52,20 @@ def winding_tree(V, F):
     """libigl's fast winding number hierarchy over V (m, 3), F (k, 3), built once: the
     returned f(Q (n, 3)) -> (n,) is :func:`fast_winding_number` against that mesh (the same
     numbers) without building the hierarchy again at every query."""
-    n = "FastWindingNumberBVH"
-    V = _points(n, "the mesh", V)
-    F = _faces(n, F, len(V))
-    tree = igl.FastWindingNumberBVH()
-    tree.init(V, F)
+    _, _, tree = _built("FastWindingNumberBVH", igl.FastWindingNumberBVH, V, F)
 
     def query(Q):
-        return tree.winding_number(_points(n, "the query points", Q))
+        return tree.winding_number(_points("FastWindingNumberBVH", "the query points", Q))
     return query
+
+
+def _built(name: str, cls, V, F):
+    """The checked mesh arrays and a libigl hierarchy ``cls`` built over them once."""
+    V = _points(name, "the mesh", V)
+    F = _faces(name, F, len(V))
+    tree = cls()
+    tree.init(V, F)
+    return V, F, tree
 
 
 def fast_winding_number(V, F, Q):
