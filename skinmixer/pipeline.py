@@ -22,6 +22,8 @@ from .model import Mesh, Model
 from .placement import apart_grafts
 from .plan import Plan, make_plan
 from .recipe import Recipe, RecipeError, load_recipe, parse_recipe, suggest
+from .memory import release
+from .metrics.inputs import InputFigures
 from .report import build_report
 from .transfer import transfer
 
@@ -124,6 +126,7 @@ def mix(recipe, stage=None, preview: bool = False, progress=None) -> Result:
 
     def done(name, t):
         stop_if_signalled()          # a SIGTERM lost inside a stage stops the mix here
+        release()                    # the stage's freed arrays back to the system
         timings[name] = round(time.perf_counter() - t, 4)
         if stage:
             stage(name, timings[name])
@@ -136,32 +139,42 @@ def mix(recipe, stage=None, preview: bool = False, progress=None) -> Result:
     plan = make_plan(rec, raw)
     check_budget(plan)               # before the fusion: a clip too long for the budget fails fast
     done("plan", t)
-    t = time.perf_counter()
-    surf = surface_preview(plan) if preview else fuse(plan, progress)
-    if not preview:
-        plan, surf = _join_apart_grafts(rec, raw, plan, surf, progress)
-    del raw                          # the plan holds what it needs of the inputs (issue 17: memory)
-    done("surface", t)
-    t = time.perf_counter()
-    tr = transfer(plan, surf)
-    done("weights", t)
-    t = time.perf_counter()
-    mesh = Mesh(surf.positions, surf.triangles, tr.face_material, tr.normals, tr.uvs, tr.colors, tr.morph_targets)
-    model = Model(rec.name, mesh, plan.skeleton, tr.skin, [], tr.materials)
-    body = None
-    if rec.completion.burial > 0 and not preview and rec.animations != "none":
-        body = RestBody(model, surf.face_model, surf.models)
-    clips = complete_animations(plan, body=body)
-    carry_morph_tracks(clips, plan, tr.morph_index)
-    model.clips = clips
-    cleared = {}
-    if clips and not preview:
-        cleared = clear_intersections(model, surf.face_model, _parts_below(plan), rec.completion.clearance)
-    done("animations", t)
-    t = time.perf_counter()
-    report = build_report(plan, surf, tr, model, timings, cleared)
-    for w in report["warnings"]:
-        log.warning("%s: %s", w["code"], w["message"])
-    done("report", t)
-    timings["total"] = round(time.perf_counter() - t_all, 4)
-    return Result(model, report, plan, surf)
+    figures = None
+    try:
+        t = time.perf_counter()
+        surf = surface_preview(plan) if preview else fuse(plan, progress)
+        if not preview:
+            # The report's figures of the inputs alone, found on a thread from here on.
+            figures = InputFigures(plan, clips=rec.animations != "none")
+            plan, surf = _join_apart_grafts(rec, raw, plan, surf, progress)
+            if not figures.of(plan):     # a re-plan: its inputs were placed anew
+                figures.close()
+                figures = InputFigures(plan, clips=rec.animations != "none")
+        del raw                      # the plan holds what it needs of the inputs (issue 17: memory)
+        done("surface", t)
+        t = time.perf_counter()
+        tr = transfer(plan, surf)
+        done("weights", t)
+        t = time.perf_counter()
+        mesh = Mesh(surf.positions, surf.triangles, tr.face_material, tr.normals, tr.uvs, tr.colors, tr.morph_targets)
+        model = Model(rec.name, mesh, plan.skeleton, tr.skin, [], tr.materials)
+        body = None
+        if rec.completion.burial > 0 and not preview and rec.animations != "none":
+            body = RestBody(model, surf.face_model, surf.models)
+        clips = complete_animations(plan, body=body)
+        carry_morph_tracks(clips, plan, tr.morph_index)
+        model.clips = clips
+        cleared = {}
+        if clips and not preview:
+            cleared = clear_intersections(model, surf.face_model, _parts_below(plan), rec.completion.clearance)
+        done("animations", t)
+        t = time.perf_counter()
+        report = build_report(plan, surf, tr, model, timings, cleared, figures)
+        for w in report["warnings"]:
+            log.warning("%s: %s", w["code"], w["message"])
+        done("report", t)
+        timings["total"] = round(time.perf_counter() - t_all, 4)
+        return Result(model, report, plan, surf)
+    finally:
+        if figures is not None:
+            figures.close()

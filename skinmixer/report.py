@@ -10,8 +10,10 @@ import numpy as np
 
 from . import __version__
 from .metrics import far_field_error, jitter_ratio, junction_faces, model_mesh_metrics, seam_band, weight_metrics
-from .metrics.animation import (foot_figures, frozen_fraction, mesh_stretch, part_motion, source_frozen_fraction,
-                                pose_clip, stretch_edges)
+from .metrics.animation import (clip_stretches, foot_figures, frozen_fraction, mesh_stretch, part_motion,
+                                pose_clip, source_frozen_fraction, stretch_edges)
+from .memory import release
+from .metrics.inputs import InputFigures
 from .metrics.intersection import intersection_parts, self_intersection
 from .metrics.guards import animation_warnings, contact_warnings, mesh_warnings, scale_warnings
 from .metrics.mesh import face_provenance
@@ -41,16 +43,18 @@ def skeleton_section(plan) -> dict:
             "bone_map_confidence": summary}
 
 
-def mesh_section(plan, surf, model: Model, provenance=None) -> dict:
-    """The stage's facts and the mesh metrics of the output (contract 3's ``mesh``)."""
+def mesh_section(plan, surf, model: Model, provenance=None, figures: InputFigures | None = None) -> dict:
+    """The stage's facts and the mesh metrics of the output (contract 3's ``mesh``);
+    ``figures``: the inputs' own, when already started (:class:`~.metrics.inputs.InputFigures`)."""
     if surf.facts.get("preview"):
         return {"preview": True, "vertices": model.mesh.n_vertices, "faces": model.mesh.n_faces,
                 "preserved_faces": model.mesh.n_faces, "junction_faces": 0, "open_seam_edges": None}
     facts = {k: surf.facts[k] for k in FUSION_FACTS if k in surf.facts}
     inputs = {n: plan.models[n].mesh for n in surf.models}
     provenance = provenance if provenance is not None else _provenance(plan, surf, model)
+    topo = figures.topology(list(inputs)) if figures is not None else None
     return {**facts, **model_mesh_metrics(model, inputs, surf.facts["voxel"], plan.recipe.fusion, provenance,
-                                          _bodies(surf, model)),
+                                          _bodies(surf, model), topo),
             **seam_band(plan, model, junction_faces(model), provenance, list(surf.models), surf.presence)}
 
 
@@ -65,18 +69,21 @@ def _bodies(surf, model: Model):
     return body if same else None
 
 
-def animation_section(plan, surf, model: Model, provenance=None, cleared: dict | None = None) -> list[dict]:
-    """Frames, far-field error and jitter ratio of every output clip (contract 3)."""
+def animation_section(plan, surf, model: Model, provenance=None, cleared: dict | None = None,
+                      figures: InputFigures | None = None, stretch: bool = True) -> list[dict]:
+    """Frames, far-field error and jitter ratio of every output clip (contract 3); ``figures``:
+    the inputs' own, when already started (:class:`~.metrics.inputs.InputFigures`); without
+    ``stretch``, ``mesh_stretch`` is left None for the caller (:func:`clip_stretches`)."""
     out = []
+    figures = figures if figures is not None else InputFigures(plan, background=False)
     diag = float(np.linalg.norm(np.ptp(model.mesh.positions, axis=0))) or 1.0
     names = list(surf.models)
     fm, fs = provenance if provenance is not None else _provenance(plan, surf, model)
     cache: dict = {}
-    stretch_cache: dict = {}
     frozen_cache: dict = {}
     motion_cache: dict = {}
     copied: dict = {}
-    out_edges = stretch_edges(model)
+    out_edges = stretch_edges(model) if stretch else None
     parts = intersection_parts(model, fm) if model.clips else None
     for clip in model.clips:
         src_name, clip_name = clip.name.split(".", 1)
@@ -102,8 +109,8 @@ def animation_section(plan, surf, model: Model, provenance=None, cleared: dict |
                     "self_intersection": self_intersection(model, clip, parts,
                                                            pose_clip(model.skeleton, clip, times, posed)[3]),
                     "clearance_deg": (cleared or {}).get(clip.name, 0.0),
-                    "mesh_stretch": mesh_stretch(model, clip, edges=out_edges),
-                    "source_mesh_stretch": _source_stretch(plan, names, src_name, clip_name, stretch_cache),
+                    "mesh_stretch": mesh_stretch(model, clip, edges=out_edges) if stretch else None,
+                    "source_mesh_stretch": _source_stretch(figures, names, src_name, clip_name),
                     "frozen_fraction": frozen_fraction(model, clip, np.nonzero(~driven)[0], posed=posed),
                     "source_frozen_fraction": source_frozen_fraction(plan, np.nonzero(~driven)[0], frozen_cache)})
     return out
@@ -123,19 +130,14 @@ def _copied_vertices(plan, model: Model, name: str, mi: int, fm: np.ndarray, fs:
     return verts[whole], src_verts[whole]
 
 
-def _source_stretch(plan, names: list[str], src_name: str, clip_name: str, cache: dict) -> float:
+def _source_stretch(figures: InputFigures, names: list[str], src_name: str, clip_name: str) -> float:
     """What the inputs themselves stretch: the clip's model in its own clip, and every other
     model in the most stretching of its own clips (its completed part plays their frames)."""
-    def of(m, c):
-        if (m, c) not in cache:
-            if m not in cache:
-                cache[m] = stretch_edges(plan.models[m])
-            cache[(m, c)] = mesh_stretch(plan.models[m], plan.models[m].clip(c), edges=cache[m])
-        return cache[(m, c)]
-    out = of(src_name, clip_name)
+    out = figures.stretch(src_name, clip_name)
     for m in names:
-        if m != src_name and plan.models[m].clips:
-            out = max(out, max(of(m, c.name) for c in plan.models[m].clips))
+        most = figures.most_stretch(m) if m != src_name else None
+        if most is not None:
+            out = max(out, most)
     return out
 
 
@@ -144,9 +146,11 @@ def _provenance(plan, surf, model: Model):
     return face_provenance(model.mesh.positions, model.mesh.triangles, [plan.models[n].mesh for n in surf.models])
 
 
-def build_report(plan, surf, transferred, model: Model, timings: dict, cleared: dict | None = None) -> dict:
+def build_report(plan, surf, transferred, model: Model, timings: dict, cleared: dict | None = None,
+                 figures: InputFigures | None = None) -> dict:
     """The whole report of a mix; ``timings`` are the pipeline's per-stage seconds, ``cleared``
-    the clearance stage's {clip: degrees} (:mod:`skinmixer.clearance`)."""
+    the clearance stage's {clip: degrees} (:mod:`skinmixer.clearance`), ``figures`` the
+    inputs' own, when started early (:class:`~.metrics.inputs.InputFigures`)."""
     rec = plan.recipe
     preview = bool(surf.facts.get("preview"))
     inputs = {n: plan.models[n] for n in surf.models}
@@ -155,16 +159,22 @@ def build_report(plan, surf, transferred, model: Model, timings: dict, cleared: 
     if preview:
         mesh, animations = mesh_section(plan, surf, model, prov), []
     else:
+        figures = figures if figures is not None and figures.of(plan) else InputFigures(plan, bool(model.clips), False)
         # The two sections share nothing they change: the clips' figures on a second thread
-        # while this one measures the mesh (numpy's sorts release the interpreter, so two
-        # cores share the report's costs). Both sections' arrays are alive at once: the
-        # whole-mesh passes work in blocks and on int64 keys to keep that under issue 17's
-        # 1 KB per input triangle (the 922k-triangle centaur: 841 MiB).
+        # while this one measures the mesh, then the clips' stretch (numpy's sorts release the
+        # interpreter, so two cores share the report's costs). Both sections' arrays are alive
+        # at once: the whole-mesh passes work in blocks and on int64 keys to keep that under
+        # issue 17's 1 KB per input triangle (the 922k-triangle centaur: 841 MiB).
         from concurrent.futures import ThreadPoolExecutor
         with ThreadPoolExecutor(max_workers=1) as pool:
-            clips = pool.submit(animation_section, plan, surf, model, prov, cleared or {})
-            mesh = mesh_section(plan, surf, model, prov)
+            clips = pool.submit(animation_section, plan, surf, model, prov, cleared or {}, figures, False)
+            mesh = mesh_section(plan, surf, model, prov, figures)
+            stretches = clip_stretches(model)
             animations = clips.result()
+        for a in animations:
+            a["mesh_stretch"] = stretches[a["name"]]
+        figures.close()
+        release()                    # the two threads' freed arrays, before the warnings' checks
     warnings = scale_warnings(plan) + contact_warnings(plan)
     if not preview:
         warnings += mesh_warnings(plan, surf, model, mesh, prov) + animation_warnings(animations)

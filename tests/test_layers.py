@@ -9,7 +9,7 @@ from conftest import ROOT
 
 # Layer of every module, lowest first; a subpackage's modules share its layer.
 LAYERS = [
-    {"errors", "model", "transforms", "options", "outputs"},              # core: data, math, atomic writes
+    {"errors", "model", "transforms", "options", "outputs", "memory"},    # core: data, math, atomic writes, heap
     {"keyframes", "limits", "joint_names"},                                # core: track sampling, budgets, names
     {"gltf", "geometry"},                                                  # file format, pure geometry
     {"skinning", "textures"},                                              # evaluation of a model

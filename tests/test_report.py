@@ -46,7 +46,8 @@ def test_bone_map_confidence_summarizes_the_guessed_joints():
 
 
 def test_the_sections_side_by_side_give_the_sections_one_after_the_other():
-    """The report's two sections, measured on two threads, are the sections measured alone."""
+    """The report's two sections, measured on two threads (the inputs' own figures found on
+    a third meanwhile, as in a mix), are the sections measured alone."""
     from skinmixer import report
     from skinmixer.transfer import transfer
     r = mixed_sample("centaur")
@@ -54,5 +55,6 @@ def test_the_sections_side_by_side_give_the_sections_one_after_the_other():
     prov = report._provenance(r.plan, r.surface, r.model)
     alone = {"mesh": report.mesh_section(r.plan, r.surface, r.model, prov),
              "animations": report.animation_section(r.plan, r.surface, r.model, prov, {})}
-    assert (json.dumps({k: out[k] for k in alone}, sort_keys=True, default=float)
-            == json.dumps(alone, sort_keys=True, default=float))
+    want = json.dumps(alone, sort_keys=True, default=float)
+    assert json.dumps({k: out[k] for k in alone}, sort_keys=True, default=float) == want
+    assert json.dumps({k: r.report[k] for k in alone}, sort_keys=True, default=float) == want

@@ -141,7 +141,7 @@ def jitter_ratio(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: f
     return float(out / ref)
 
 
-def stretch_edges(model: Model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def stretch_edges(model: Model, keys: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The edges :func:`mesh_stretch` measures, found once per model: the mesh's edges after
     welding, zero-length ones left out, and on a dense mesh every k-th of them (in vertex
     order, so spread over the whole mesh; a 99.5th percentile over 65k edges is as good an
@@ -174,6 +174,15 @@ def mesh_stretch(model: Model, clip: Clip, samples: int = 8, edges=None) -> floa
     P = poses(model, clip, np.linspace(t0, t1, samples) if t1 > t0 else [t0], vertices=verts, batched=True, W=W)
     ratio = np.linalg.norm(P[:, local[:, 0]] - P[:, local[:, 1]], axis=2) / rest
     return float(np.percentile(ratio, 99.5, axis=1).max())
+
+
+def clip_stretches(model: Model, keys: np.ndarray | None = None) -> dict[str, float]:
+    """{clip name: :func:`mesh_stretch`} of every clip of a model, its edges found once
+    (``keys`` as for :func:`stretch_edges`)."""
+    if not model.clips:
+        return {}
+    edges = stretch_edges(model, keys)
+    return {c.name: mesh_stretch(model, c, edges=edges) for c in model.clips}
 
 
 def frozen_fraction(model: Model, clip: Clip, joints: np.ndarray, tol_deg: float = 0.05,

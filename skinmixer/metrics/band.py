@@ -24,6 +24,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ..geometry import native
+from ..geometry.boxes import faces_reaching, used_box
 from ..fusion.presence import model_presence
 from ..fusion.preserve import drop_stubs
 from ..geometry.edges import unique_ids
@@ -31,6 +32,7 @@ from ..geometry.isoline import isoline_points, vertex_edge_length
 from ..model import Model
 
 NEAREST = 32
+BLOCK = 32768     # points asked at once
 
 
 @dataclass
@@ -44,6 +46,13 @@ class Cut:
     scale: np.ndarray
     kept: list[np.ndarray]
     trees: dict = dataclasses.field(default_factory=dict)
+    _tree: object = None             # the cut points' k-d tree, built when first asked
+
+    def tree(self) -> cKDTree:
+        """The cut points' k-d tree, built once."""
+        if self._tree is None:
+            self._tree = cKDTree(self.points)
+        return self._tree
 
     def edges_away(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(q,) distance of each point of Q (q, 3) to the cut in local edge lengths: the
@@ -51,12 +60,17 @@ class Cut:
         differ, so the nearest point is not always the one in whose band Q lies); and (q,)
         that point's edge length."""
         k = min(NEAREST, len(self.points))
-        d, i = cKDTree(self.points).query(Q, k=k)
-        d, i = d.reshape(len(Q), k), i.reshape(len(Q), k)
-        r = d / np.maximum(self.scale[i], 1e-12)
-        best = np.argmin(r, axis=1)
-        rows = np.arange(len(Q))
-        return r[rows, best], self.scale[i[rows, best]]
+        r_out, s_out = np.empty(len(Q)), np.empty(len(Q))
+        # In blocks: k distances and indices a point are 0.5 KB, and a dense body asks
+        # hundreds of thousands of points (issue 17's memory bound).
+        for a in range(0, len(Q), BLOCK):
+            d, i = self.tree().query(Q[a:a + BLOCK], k=k)
+            d, i = d.reshape(-1, k), i.reshape(-1, k)
+            r = d / np.maximum(self.scale[i], 1e-12)
+            best = np.argmin(r, axis=1)
+            rows = np.arange(len(r))
+            r_out[a:a + BLOCK], s_out[a:a + BLOCK] = r[rows, best], self.scale[i[rows, best]]
+        return r_out, s_out
 
 
     def farther_than(self, Q: np.ndarray, edges: float) -> np.ndarray:
@@ -71,7 +85,7 @@ class Cut:
         out = np.linalg.norm(np.maximum(np.maximum(lo - Q, Q - hi), 0.0), axis=1) / smax > edges
         near = np.nonzero(~out)[0]
         if len(near):
-            d1, _ = cKDTree(self.points).query(Q[near], k=1)
+            d1, _ = self.tree().query(Q[near], k=1)
             out[near] = d1 / smax > edges
         ask = np.nonzero(~out)[0]
         if len(ask):
@@ -101,7 +115,7 @@ def input_cut(plan, names: list[str], bases: dict | None = None) -> Cut | None:
                 # seam_band): only faces with a corner in the box can cross the level, and
                 # only their corners are asked.
                 OV, OT = plan.models[m].mesh.positions, pres[j].tris[kept[j]]
-                lo, hi = OV[OT].reshape(-1, 3).min(axis=0), OV[OT].reshape(-1, 3).max(axis=0)
+                lo, hi = used_box(OV, OT)
                 T = p.tris[kept[i]]
                 inbox = ((V >= lo) & (V <= hi)).all(axis=1)
                 used = unique_ids(T[inbox[T].any(axis=1)])
@@ -134,8 +148,7 @@ def junction_reach(plan, names: list[str], cut: Cut, Q: np.ndarray) -> tuple[np.
     lo, hi = Q.min(axis=0) - reach, Q.max(axis=0) + reach
     for n in names:
         m = plan.models[n].mesh
-        c = m.positions[m.triangles]
-        T = m.triangles[((c.max(axis=1) >= lo) & (c.min(axis=1) <= hi)).all(axis=1)]
+        T = m.triangles[faces_reaching(m.positions, m.triangles, lo, hi)]
         if len(T):
             d2, _, _ = native.point_mesh_squared_distance(Q, m.positions, T)
             on |= np.sqrt(d2) <= 0.5 * length
@@ -171,7 +184,7 @@ def seam_band(plan, model: Model, junction: np.ndarray, provenance: tuple[np.nda
                 T = om.triangles[cut.kept[j]]
                 # Outside the other's bounding box means outside its convex hull, where a
                 # surface's winding number stays under 1/2: only the points in the box are asked.
-                lo, hi = om.positions[T].reshape(-1, 3).min(axis=0), om.positions[T].reshape(-1, 3).max(axis=0)
+                lo, hi = used_box(om.positions, T)
                 if c is None:
                     t = m.triangles[idx]
                     c = (m.positions[t[:, 0]] + m.positions[t[:, 1]] + m.positions[t[:, 2]]) / 3.0
@@ -182,5 +195,7 @@ def seam_band(plan, model: Model, junction: np.ndarray, provenance: tuple[np.nda
                         cut.trees[j] = native.winding_tree(om.positions, T)
                     far[ask] &= cut.trees[j](c[ask]) < 0.5
         out["kept_far_faces"] += int(far.sum())
-        out["kept_far_verbatim"] += int(np.isin(idx[far], face_source[face_model == i]).sum())
+        verbatim = np.zeros(len(m.triangles), dtype=bool)
+        verbatim[face_source[face_model == i]] = True
+        out["kept_far_verbatim"] += int(verbatim[idx[far]].sum())
     return out

@@ -10,6 +10,8 @@ keeps together. The tests compare these figures with what the stage says it did.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..geometry.components import contact_bodies, face_components
@@ -94,30 +96,57 @@ def _edge_keys(P: np.ndarray, edges: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(pair).view(np.dtype((np.void, 24))).ravel()
 
 
-def _input_topology(inputs: list[Mesh], face_model: np.ndarray, face_source: np.ndarray) -> dict:
+@dataclass
+class InputTopology:
+    """What the report needs of one input's own topology, after welding it by position
+    (:func:`input_topology`; it depends on the input alone, so it can be found early).
+
+    Attributes
+    ----------
+    tris : (F, 3) welded triangles; edges : (E,) int64 sorted keys of its edges (a * n + b,
+    a < b); non_manifold : edges with more than two faces; border : (B,) position keys
+    (:func:`_edge_keys`) of its border edges; loops : its border loops (vertex arrays)
+    """
+
+    tris: np.ndarray
+    edges: np.ndarray
+    non_manifold: int
+    border: np.ndarray
+    loops: list
+
+
+def input_topology(mesh: Mesh) -> InputTopology:
+    """The :class:`InputTopology` of an input mesh."""
+    n = len(mesh.positions)
+    tris = weld_by_position(mesh.positions)[mesh.triangles]
+    e_in, c = edge_counts(tris)
+    return InputTopology(tris, e_in[:, 0] * n + e_in[:, 1], int((c > 2).sum()),
+                         _edge_keys(mesh.positions, e_in[c == 1]), border_loops(tris))
+
+
+def _input_topology(inputs: list[Mesh], face_model: np.ndarray, face_source: np.ndarray,
+                    known: list[InputTopology] | None = None) -> dict:
     """Non-manifold edges, border loops (and how many survive whole) and border edges of
-    the inputs, after welding each by position."""
+    the inputs, after welding each by position; ``known``: their :func:`input_topology`,
+    when already found."""
     nm, loops_in, surviving, border = 0, 0, 0, []
     for mi, m in enumerate(inputs):
-        tris = weld_by_position(m.positions)[m.triangles]
-        e_in, c = edge_counts(tris)
-        nm += int((c > 2).sum())
-        border.append(_edge_keys(m.positions, e_in[c == 1]))
-        loops = border_loops(tris)
-        loops_in += len(loops)
+        topo = known[mi] if known is not None else input_topology(m)
+        nm += topo.non_manifold
+        border.append(topo.border)
+        loops_in += len(topo.loops)
         # An input border loop survives when every one of its edges is on a preserved face
         # (edges as int64 keys, sorted: membership by binary search, not sets of tuples).
         n = len(m.positions)
-        kept = tris[face_source[face_model == mi]]
+        kept = topo.tris[face_source[face_model == mi]]
         kept_keys = unique_ids(edge_keys(kept, n))
-        in_keys = e_in[:, 0] * n + e_in[:, 1]
         kept_verts = np.zeros(n, dtype=bool)
         kept_verts[kept.ravel()] = True
-        for loop in loops:
+        for loop in topo.loops:
             # An open chain (non-manifold input) or a one-vertex pinch has closing "edges"
             # that are no edges: only its real edges must all be kept.
             ring = np.sort(np.stack([loop, np.roll(loop, -1)], axis=1), axis=1)
-            real = (ring[:, 0] * n + ring[:, 1])[sorted_member(in_keys, ring[:, 0] * n + ring[:, 1])]
+            real = (ring[:, 0] * n + ring[:, 1])[sorted_member(topo.edges, ring[:, 0] * n + ring[:, 1])]
             surviving += bool(sorted_member(kept_keys, real).all()) if len(real) else bool(kept_verts[loop].any())
     return {"non_manifold": nm, "loops": loops_in, "surviving": surviving,
             "border": np.concatenate(border) if border else np.zeros(0, dtype=np.dtype((np.void, 24)))}
@@ -169,11 +198,13 @@ def _consecutive_pairs(T: np.ndarray, idx: np.ndarray) -> int:
 
 
 def mesh_metrics(V: np.ndarray, T: np.ndarray, junction: np.ndarray, inputs: list[Mesh], names: list[str],
-                 h: float, params: FusionParams = FusionParams(), provenance=None, bodies=None) -> dict:
+                 h: float, params: FusionParams = FusionParams(), provenance=None, bodies=None,
+                 input_topo: list[InputTopology] | None = None) -> dict:
     """The ``mesh`` section of contract 3 for the mesh (V (n, 3), T (m, 3)) whose ``junction``
     (m,) bool faces the fusion made, mixed from ``inputs`` (one Mesh per model ``names``) at
     voxel ``h``; ``provenance`` is :func:`face_provenance` of it and ``bodies`` (m,) its
-    :func:`~skinmixer.geometry.components.contact_bodies` at ``h``, when already known."""
+    :func:`~skinmixer.geometry.components.contact_bodies` at ``h`` and ``input_topo`` the
+    inputs' :func:`input_topology`, when already known."""
     canon = weld_by_position(V)
     Tw = canon[T]
     edges, counts = edge_counts(Tw)
@@ -181,7 +212,7 @@ def mesh_metrics(V: np.ndarray, T: np.ndarray, junction: np.ndarray, inputs: lis
     face_model = np.where(junction, -1, face_model)
     border = {tuple(e) for e in edges[counts == 1].tolist()}
     je = {tuple(e) for e in face_edges(Tw[junction], sort=True).tolist()}
-    topo = _input_topology(inputs, face_model, face_source)
+    topo = _input_topology(inputs, face_model, face_source, input_topo)
     new_border = int((~np.isin(np.unique(_edge_keys(V, edges[counts == 1])), topo["border"])).sum())
     comp = face_components(Tw, len(V))
     # The main body: the largest component holding junction faces; which inputs it joins.
@@ -211,7 +242,7 @@ def mesh_metrics(V: np.ndarray, T: np.ndarray, junction: np.ndarray, inputs: lis
 
 
 def model_mesh_metrics(model: Model, inputs: dict[str, Mesh], h: float, params: FusionParams = FusionParams(),
-                       provenance=None, bodies=None) -> dict:
+                       provenance=None, bodies=None, input_topo=None) -> dict:
     """:func:`mesh_metrics` of an output model (as written, or read back from its glb)."""
     return mesh_metrics(model.mesh.positions, model.mesh.triangles, junction_faces(model), list(inputs.values()),
-                        list(inputs), h, params, provenance, bodies)
+                        list(inputs), h, params, provenance, bodies, input_topo)

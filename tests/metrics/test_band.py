@@ -19,6 +19,18 @@ def test_edges_away_takes_the_cut_point_whose_band_holds_the_point():
     assert np.allclose(r, [1.5, 0.5]) and np.allclose(length, [1.0, 0.1])
 
 
+def test_edges_away_in_blocks_is_edges_away_at_once(monkeypatch):
+    from skinmixer.metrics import band
+    rng = np.random.default_rng(5)
+    cut = Cut(rng.normal(size=(200, 3)), rng.uniform(0.05, 0.2, 200), [])
+    Q = rng.normal(size=(1000, 3))
+    once = cut.edges_away(Q)
+    monkeypatch.setattr(band, "BLOCK", 37)
+    blocks = Cut(cut.points, cut.scale, []).edges_away(Q)
+    assert all(np.array_equal(a, b) for a, b in zip(once, blocks))
+    assert np.array_equal(cut.farther_than(Q, 3.0), once[0] > 3.0)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name", BAND_MIXES)
 def test_junction_is_a_band_around_the_cut(name):
