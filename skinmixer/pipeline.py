@@ -140,16 +140,17 @@ def mix(recipe, stage=None, preview: bool = False, progress=None) -> Result:
     check_budget(plan)               # before the fusion: a clip too long for the budget fails fast
     done("plan", t)
     figures = None
+    clips_wanted = rec.animations != "none"
     try:
         t = time.perf_counter()
         surf = surface_preview(plan) if preview else fuse(plan, progress)
         if not preview:
             # The report's figures of the inputs alone, found on a thread from here on.
-            figures = InputFigures(plan, clips=rec.animations != "none")
+            figures = InputFigures(plan, clips=clips_wanted)
             plan, surf = _join_apart_grafts(rec, raw, plan, surf, progress)
             if not figures.of(plan):     # a re-plan: its inputs were placed anew
                 figures.close()
-                figures = InputFigures(plan, clips=rec.animations != "none")
+                figures = InputFigures(plan, clips=clips_wanted)
         del raw                      # the plan holds what it needs of the inputs (issue 17: memory)
         done("surface", t)
         t = time.perf_counter()
@@ -159,7 +160,7 @@ def mix(recipe, stage=None, preview: bool = False, progress=None) -> Result:
         mesh = Mesh(surf.positions, surf.triangles, tr.face_material, tr.normals, tr.uvs, tr.colors, tr.morph_targets)
         model = Model(rec.name, mesh, plan.skeleton, tr.skin, [], tr.materials)
         body = None
-        if rec.completion.burial > 0 and not preview and rec.animations != "none":
+        if rec.completion.burial > 0 and not preview and clips_wanted:
             body = RestBody(model, surf.face_model, surf.models)
         clips = complete_animations(plan, body=body)
         carry_morph_tracks(clips, plan, tr.morph_index)

@@ -141,7 +141,7 @@ def jitter_ratio(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: f
     return float(out / ref)
 
 
-def stretch_edges(model: Model, keys: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def stretch_edges(model: Model, keys: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, object]:
     """The edges :func:`mesh_stretch` measures, found once per model: the mesh's edges after
     welding, zero-length ones left out, and on a dense mesh every k-th of them (in vertex
     order, so spread over the whole mesh; a 99.5th percentile over 65k edges is as good an

@@ -152,9 +152,11 @@ def _input_topology(inputs: list[Mesh], face_model: np.ndarray, face_source: np.
             "border": np.concatenate(border) if border else np.zeros(0, dtype=np.dtype((np.void, 24)))}
 
 
-def _junction_quality(V: np.ndarray, T: np.ndarray, junction: np.ndarray, h: float, params: FusionParams) -> dict:
+def _junction_quality(V: np.ndarray, T: np.ndarray, junction: np.ndarray, h: float, params: FusionParams,
+                      canon: np.ndarray) -> dict:
     """Edge ratio to the local seam edge length, minimum angles, quad pairing, folds and
-    the dihedral angle across the seam, of the junction faces."""
+    the dihedral angle across the seam, of the junction faces; ``canon`` (n,) the mesh's
+    :func:`weld_by_position`."""
     jt = V[T[junction]]
     e = np.linalg.norm(jt - np.roll(jt, -1, axis=1), axis=2).ravel()
     mid = (0.5 * (jt + np.roll(jt, -1, axis=1))).reshape(-1, 3)
@@ -168,7 +170,6 @@ def _junction_quality(V: np.ndarray, T: np.ndarray, junction: np.ndarray, h: flo
     }
     # Every face on an edge of a junction face shares a (welded) vertex with it: the faces
     # that do are all the edge figures below read (issue 17: not the whole dense mesh).
-    canon = weld_by_position(V)
     mark = np.zeros(len(V), dtype=bool)
     mark[canon[T[junction]].ravel()] = True
     near = mark[canon[T]].any(axis=1)
@@ -237,7 +238,7 @@ def mesh_metrics(V: np.ndarray, T: np.ndarray, junction: np.ndarray, inputs: lis
         "floating_faces": int((body != main_body).sum()) if len(body) else 0,
     }
     if junction.any():
-        out.update(_junction_quality(V, T, junction, h, params))
+        out.update(_junction_quality(V, T, junction, h, params, canon))
     return out
 
 
