@@ -123,6 +123,13 @@ class Completion:
     clearance: float = _opt(0.0, 0.0, 45.0, "largest turn, in degrees, at a fused joint that lifts one part "
                                              "out of another where a clip makes them intersect (issue 16); 0: "
                                              "no correction", unit="degrees")
+    limb_clearance: float = _opt(30.0, 0.0, 60.0, "largest turn, in degrees, at the root of a completed limb (an "
+                                                   "arm, a tail) that a clip swings through another part: the limb "
+                                                   "turns out of it where the part is over 1 % inside (issue 16); 0: "
+                                                   "no turn", unit="degrees")
+    own_limb_clearance: float = _opt(0.0, 0.0, 60.0, "the same for the limbs of the clip's own model (its arms "
+                                                     "swinging through the body it rides); 0: none, so a clip's own "
+                                                     "bones play exactly as in their source", unit="degrees")
     secondary: float = _opt(0.0, 0.0, 10.0, "gain of the secondary motion of completed parts: each of their "
                                             "joints swings like a damped spring (2 Hz) driven by its pivot's "
                                             "acceleration (issue 15); 0: none")

@@ -13,6 +13,7 @@ import numpy as np
 from .animation import carry_morph_tracks, check_budget, complete_animations
 from .burial import RestBody
 from .clearance import clear_intersections
+from .limb_clearance import clear_limbs, limb_roots
 from .errors import GltfError
 from .outputs import stop_if_signalled
 from .fusion import Surface, fuse
@@ -24,6 +25,7 @@ from .plan import Plan, make_plan
 from .recipe import Recipe, RecipeError, load_recipe, parse_recipe, suggest
 from .memory import release
 from .metrics.inputs import InputFigures
+from .metrics.mesh import face_provenance
 from .report import build_report
 from .transfer import transfer
 
@@ -165,12 +167,18 @@ def mix(recipe, stage=None, preview: bool = False, progress=None) -> Result:
         clips = complete_animations(plan, body=body)
         carry_morph_tracks(clips, plan, tr.morph_index)
         model.clips = clips
-        cleared = {}
+        cleared, limbs, prov = {}, None, None
         if clips and not preview:
             cleared = clear_intersections(model, surf.face_model, _parts_below(plan), rec.completion.clearance)
+            c = rec.completion
+            if max(c.limb_clearance, c.own_limb_clearance) > 0:
+                owner = np.array([surf.models.index(o[0].model) if len(o) == 1 else -1 for o in plan.origins])
+                prov = face_provenance(mesh.positions, mesh.triangles, [plan.models[n].mesh for n in surf.models])
+                limbs = clear_limbs(model, prov[0], limb_roots(model.skeleton, owner), plan.drivers,
+                                    c.limb_clearance, c.own_limb_clearance)
         done("animations", t)
         t = time.perf_counter()
-        report = build_report(plan, surf, tr, model, timings, cleared, figures)
+        report = build_report(plan, surf, tr, model, timings, cleared, figures, limbs, prov)
         for w in report["warnings"]:
             log.warning("%s: %s", w["code"], w["message"])
         done("report", t)

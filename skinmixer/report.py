@@ -13,6 +13,7 @@ from .metrics import far_field_error, jitter_ratio, junction_faces, model_mesh_m
 from .metrics.animation import (clip_stretches, foot_figures, frozen_fraction, mesh_stretch, part_motion,
                                 pose_clip, source_frozen_fraction, stretch_edges)
 from .memory import release
+from .limb_clearance import Cleared
 from .metrics.inputs import InputFigures
 from .metrics.intersection import intersection_parts, self_intersection
 from .metrics.guards import animation_warnings, contact_warnings, mesh_warnings, scale_warnings
@@ -70,10 +71,13 @@ def _bodies(surf, model: Model):
 
 
 def animation_section(plan, surf, model: Model, provenance=None, cleared: dict | None = None,
-                      figures: InputFigures | None = None, stretch: bool = True) -> list[dict]:
+                      figures: InputFigures | None = None, stretch: bool = True,
+                      limbs: Cleared | None = None) -> list[dict]:
     """Frames, far-field error and jitter ratio of every output clip (contract 3); ``figures``:
     the inputs' own, when already started (:class:`~.metrics.inputs.InputFigures`); without
-    ``stretch``, ``mesh_stretch`` is left None for the caller (:func:`clip_stretches`)."""
+    ``stretch``, ``mesh_stretch`` is left None for the caller (:func:`clip_stretches`);
+    ``limbs``: the limb clearance's turns (whose joints the far field leaves out) and its
+    measure of each clip's ``self_intersection``, taken as it is."""
     out = []
     figures = figures if figures is not None else InputFigures(plan, background=False)
     diag = float(np.linalg.norm(np.ptp(model.mesh.positions, axis=0))) or 1.0
@@ -84,7 +88,8 @@ def animation_section(plan, surf, model: Model, provenance=None, cleared: dict |
     motion_cache: dict = {}
     copied: dict = {}
     out_edges = stretch_edges(model) if stretch else None
-    parts = intersection_parts(model, fm) if model.clips else None
+    limbs = limbs if limbs is not None else Cleared()
+    parts = limbs.parts if limbs.parts is not None else (intersection_parts(model, fm) if model.clips else None)
     for clip in model.clips:
         src_name, clip_name = clip.name.split(".", 1)
         src = plan.models[src_name]
@@ -100,15 +105,21 @@ def animation_section(plan, surf, model: Model, provenance=None, cleared: dict |
         times = clip.tracks[0].times if clip.tracks else np.array([0.0])
         driven = source_joint >= 0
         posed: dict = {}          # this clip's poses, shared by its figures
+        turned = limbs.turns.get(clip.name, {"deg": 0.0, "joints": []})
+        # A joint the limb clearance turned no longer takes its rotation from the clip:
+        # contract 3's far field is over the joints that do.
+        own = source_joint.copy()
+        own[[model.skeleton.names.index(n) for n in turned["joints"]]] = -1
         out.append({"name": clip.name, "source": src_name, "frames": int(len(times)),
-                    "far_field_error": far_field_error(model, clip, src, src.clip(clip_name), source_joint, verts,
+                    "far_field_error": far_field_error(model, clip, src, src.clip(clip_name), own, verts,
                                                        src_verts, diag),
                     "jitter_ratio": jitter_ratio(plan, model, clip, driven, diag, cache, posed),
                     **part_motion(plan, model, clip, driven, diag, motion_cache, posed),
                     **foot_figures(plan, model, clip, driven, diag, motion_cache, posed),
-                    "self_intersection": self_intersection(model, clip, parts,
-                                                           pose_clip(model.skeleton, clip, times, posed)[3]),
+                    "self_intersection": limbs.shares[clip.name] if clip.name in limbs.shares else
+                    self_intersection(model, clip, parts, pose_clip(model.skeleton, clip, times, posed)[3]),
                     "clearance_deg": (cleared or {}).get(clip.name, 0.0),
+                    "limb_clearance_deg": turned["deg"], "cleared_joints": list(turned["joints"]),
                     "mesh_stretch": mesh_stretch(model, clip, edges=out_edges) if stretch else None,
                     "source_mesh_stretch": _source_stretch(figures, names, src_name, clip_name),
                     "frozen_fraction": frozen_fraction(model, clip, np.nonzero(~driven)[0], posed=posed),
@@ -147,15 +158,17 @@ def _provenance(plan, surf, model: Model):
 
 
 def build_report(plan, surf, transferred, model: Model, timings: dict, cleared: dict | None = None,
-                 figures: InputFigures | None = None) -> dict:
+                 figures: InputFigures | None = None, limbs: Cleared | None = None, provenance=None) -> dict:
     """The whole report of a mix; ``timings`` are the pipeline's per-stage seconds, ``cleared``
     the clearance stage's {clip: degrees} (:mod:`skinmixer.clearance`), ``figures`` the
-    inputs' own, when started early (:class:`~.metrics.inputs.InputFigures`)."""
+    inputs' own, when started early (:class:`~.metrics.inputs.InputFigures`), ``limbs`` what
+    the limb clearance did and measured (:mod:`skinmixer.limb_clearance`), ``provenance``
+    the output faces' (:func:`face_provenance`), when already found."""
     rec = plan.recipe
     preview = bool(surf.facts.get("preview"))
     inputs = {n: plan.models[n] for n in surf.models}
     maps = {n: weight_map(plan, n) for n in surf.models}
-    prov = _provenance(plan, surf, model)
+    prov = provenance if provenance is not None else _provenance(plan, surf, model)
     if preview:
         mesh, animations = mesh_section(plan, surf, model, prov), []
     else:
@@ -167,7 +180,7 @@ def build_report(plan, surf, transferred, model: Model, timings: dict, cleared: 
         # issue 17's 1 KB per input triangle (the 922k-triangle centaur: 841 MiB).
         from concurrent.futures import ThreadPoolExecutor
         with ThreadPoolExecutor(max_workers=1) as pool:
-            clips = pool.submit(animation_section, plan, surf, model, prov, cleared or {}, figures, False)
+            clips = pool.submit(animation_section, plan, surf, model, prov, cleared or {}, figures, False, limbs)
             mesh = mesh_section(plan, surf, model, prov, figures)
             stretches = clip_stretches(model)
             animations = clips.result()

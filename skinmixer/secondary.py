@@ -23,18 +23,11 @@ import numpy as np
 
 from .model import Clip
 from .skinning import global_transforms, local_poses
-from .transforms import matrix_to_quat, quat_conj, quat_mul, quat_normalize
+from .transforms import matrix_to_quat, quat_conj, quat_mul, quat_normalize, rotvec_to_quat
 
 FREQUENCY = 2.0            # Hz: the spring's natural frequency
 DAMPING = 0.35             # damping ratio
 LIMIT = np.radians(30.0)   # the largest deflection
-
-
-def _rotvec_quat(v: np.ndarray) -> np.ndarray:
-    """(..., 4) quaternions of rotation vectors v (..., 3) (radians)."""
-    a = np.linalg.norm(v, axis=-1, keepdims=True)
-    axis = np.where(a > 1e-12, v / np.maximum(a, 1e-300), 0.0)
-    return np.concatenate([axis * np.sin(a / 2), np.cos(a / 2)], axis=-1)
 
 
 def add_secondary(skeleton, clip: Clip, completed: np.ndarray, gain: float) -> int:
@@ -94,7 +87,7 @@ def add_secondary(skeleton, clip: Clip, completed: np.ndarray, gain: float) -> i
     # local rotation through its parent's world rotation (scale taken out).
     a = G[:, par[swing], :3, :3]
     qp = matrix_to_quat(a / np.linalg.norm(a, axis=-2, keepdims=True))                # (T, n, 4)
-    turn = _rotvec_quat(phi)
+    turn = rotvec_to_quat(phi)
     for i, j in enumerate(swing):
         tr = rot[int(j)]
         r = quat_mul(quat_conj(qp[:, i]), quat_mul(turn[:, i], quat_mul(qp[:, i], tr.values)))

@@ -39,6 +39,14 @@ def quat_conj(q: np.ndarray) -> np.ndarray:
     return q
 
 
+def rotvec_to_quat(v: np.ndarray) -> np.ndarray:
+    """(..., 4) unit quaternions of rotation vectors ``v`` (..., 3): axis times angle, radians."""
+    v = np.asarray(v, dtype=np.float64)
+    a = np.linalg.norm(v, axis=-1, keepdims=True)
+    axis = np.where(a > 1e-12, v / np.maximum(a, 1e-300), 0.0)
+    return np.concatenate([axis * np.sin(a / 2), np.cos(a / 2)], axis=-1)
+
+
 def quat_to_matrix(q: np.ndarray) -> np.ndarray:
     """Rotation matrices (..., 3, 3) of unit quaternions (..., 4)."""
     x, y, z, w = np.moveaxis(np.asarray(q, dtype=np.float64), -1, 0)

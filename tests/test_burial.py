@@ -52,7 +52,8 @@ def test_the_wolf_taur_torso_stays_out_of_the_wolf():
     asset("quaternius/Wolf")
     recipe = {"models": {k: dict(v, path=str(ASSETS / v["path"])) for k, v in models.items()}, "actions": actions,
               "animations": ["wolf:AnimalArmature|Walk", "wolf:AnimalArmature|Idle"], "name": "t"}
-    on = {a["name"]: a for a in mix(recipe).report["animations"]}
-    off = {a["name"]: a for a in mix(dict(recipe, completion={"burial": 0.0})).report["animations"]}
+    # The frame cost alone: the limb clearance, which turns what is left, is off on both sides.
+    on = {a["name"]: a for a in mix(dict(recipe, completion={"limb_clearance": 0.0})).report["animations"]}
+    off = {a["name"]: a for a in mix(dict(recipe, completion={"burial": 0.0, "limb_clearance": 0.0})).report["animations"]}
     for name in on:
         assert off[name]["self_intersection"] > 0.03 and on[name]["self_intersection"] < 0.02, (off[name], on[name])

@@ -19,6 +19,7 @@ LAYERS = [
     {"fusion", "animation"},
     {"transfer", "placement"},
     {"metrics"},
+    {"limb_clearance"},                                                    # measured as the report measures
     {"report", "samples", "info", "clearance"},
     {"pipeline"},                                                          # the API
     {"executors"},                                                         # where build mixes

@@ -49,9 +49,11 @@ class Parts:
     weights: object = None
 
 
-def intersection_parts(model: Model, face_model: np.ndarray) -> Parts | None:
+def intersection_parts(model: Model, face_model: np.ndarray, max_query: int = MAX_QUERY,
+                       proxy_cells: int = PROXY_CELLS) -> Parts | None:
     """The parts of an output mesh (``face_model`` (F,): the input model of each face, -1 on
-    the junction), or None with fewer than two."""
+    the junction), or None with fewer than two; at most ``max_query`` tested faces per part,
+    proxies clustered ``proxy_cells`` cells across the diagonal."""
     V, T = model.mesh.positions, model.mesh.triangles
     labels = [int(m) for m in unique_ids(face_model) if m >= 0]
     if len(labels) < 2:
@@ -66,11 +68,11 @@ def intersection_parts(model: Model, face_model: np.ndarray) -> Parts | None:
         edge = float(np.linalg.norm(jt - np.roll(jt, -1, axis=1), axis=2).mean())
         d, _ = cKDTree(V[unique_ids(T[junction])]).query(centroid, workers=-1)
         far = d > NEAR_JUNCTION * edge
-    cell = diag / PROXY_CELLS
+    cell = diag / proxy_cells
     query, proxy = [], []
     for m in labels:
         faces = np.nonzero((face_model == m) & far & (area > 0))[0]
-        faces = faces[::-(-len(faces) // MAX_QUERY)] if len(faces) > MAX_QUERY else faces
+        faces = faces[::-(-len(faces) // max_query)] if len(faces) > max_query else faces
         query.append((T[faces], area[faces]))
         proxy.append(_cluster(V, T[(face_model == m) | junction], cell))
     used = unique_ids(np.concatenate([q.ravel() for q, _ in query] + [p.ravel() for p in proxy]))
