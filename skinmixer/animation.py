@@ -41,6 +41,7 @@ WINDOW = Completion().window          # weights of the neighbours at distance 1 
 CROSSFADE = Completion().crossfade    # frames over which a jump between keyframes is blended
 JUMP_COST = Completion().jump_cost    # Viterbi cost of leaving the candidate clip's frame order
 MOVING, STILL = 0.5, 0.4                # activities (over the model's mean) of a moving driver, a still part
+FROZEN_DEG, FROZEN_COST = 0.05, 0.5      # a part held dead still (degrees per frame), and its cost (x activity)
 ACTIVITY_SPAN = 15                    # frames over which a candidate's and the driver's activity are averaged
 GAIT_RATES = (1.0, 1.25)  # speeds at which completed legs may play their clips
 STANDING = 0.2                        # ground speeds under this many heights per second: standing
@@ -160,6 +161,27 @@ class _Candidates:
         speed = total / span
         self._activity[key] = speed / max(float(speed.mean()), 1e-6)
         return self._activity[key]
+
+    def frozen(self, joints: np.ndarray, span: int = ACTIVITY_SPAN) -> np.ndarray:
+        """(N,) bool: candidate frames from which ``joints`` (n,) are held dead still over the
+        ``span`` frames the clip plays next: none of them turns by more than ``FROZEN_DEG``
+        per frame, as the report's ``frozen_fraction`` counts a frame (in absolute degrees:
+        a flapping clip's mean speed would make every idle frame of its wings "still")."""
+        key = ("frozen", np.asarray(joints).tobytes(), span)
+        if key in self._activity:
+            return self._activity[key]
+        mine = self.all_local[:, joints]
+        if not mine.shape[1]:
+            out = np.zeros(len(mine), dtype=bool)
+        else:
+            dot = np.abs(np.sum(mine * mine[self.next], axis=-1)).clip(0, 1)
+            out = np.degrees(2 * np.arccos(dot)).max(axis=1) <= FROZEN_DEG
+            c = np.arange(len(out))
+            for _ in range(span - 1):
+                c = self.next[c]
+                out &= np.degrees(2 * np.arccos(dot[c])).max(axis=1) <= FROZEN_DEG
+        self._activity[key] = out
+        return out
 
     def follow_path(self, path: np.ndarray, blend: int = CROSSFADE) -> list[tuple[int, np.ndarray]]:
         """Jumps of a keyframe path and, for each, the frames the old clip would have played."""
@@ -382,7 +404,7 @@ def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps,
         if legs and ("legs", m) not in candidates:
             candidates[("legs", m)] = _Candidates(plan, m, fps, GAIT_RATES, base=candidates[m])
         cand = candidates[("legs", m) if legs else m]
-        act = (drive, cand.activity(jm, span), opt.activity) if drive is not None else None
+        act = (drive, cand.activity(jm, span), cand.frozen(jm, span), opt.activity) if drive is not None else None
         gait = None
         if legs:
             # A candidate striding on the driver's treadmill (issue 16): the same ground
@@ -584,9 +606,11 @@ def choose_keyframes(target_g: np.ndarray, target_loop: bool, cand_g: list[np.nd
     window : weights of the neighbour frames at distance 1 and 2
     jump_cost : Viterbi cost of a jump (0 gives the paper's per-frame argmax)
     activity : optional ((T,) the driver's activity per target frame, (C,) the completed
-        part's per candidate frame, weight): both relative to their models' means; a
-        still candidate frame (under ``STILL``) costs ``weight`` where the driver moves (over
-        ``MOVING``): a moving driver gets a moving part, not a statue (issue 15)
+        part's per candidate frame, (C,) bool its frames held dead still, weight): the
+        activities relative to their models' means; a still candidate frame (under
+        ``STILL``) costs ``weight`` where the driver moves (over ``MOVING``): a moving driver
+        gets a moving part, not a statue (issue 15); a dead still one costs ``FROZEN_COST``
+        times that where the driver does not
     cost : optional (C,) cost of each candidate frame, taken from every target frame: legs
         whose clip strides at another ground speed than the driver's, a pose that buries the
         part in the body (issue 16)
@@ -607,10 +631,13 @@ def choose_keyframes(target_g: np.ndarray, target_loop: bool, cand_g: list[np.nd
         scores += wgt * S[tw[:, k]][:, cw[:, k]]
     scores /= 1.0 + 2 * sum(window)
     if activity is not None:
-        drive, part, lam = activity
+        drive, part, frozen, lam = activity
         # Only stillness under a moving driver costs: an active part is not pushed to match
         # the driver's every change (short active clips would then be jumped between).
         scores -= lam * ((drive[:, None] >= MOVING) & (part[None, :] < STILL))
+        # A part held dead still (as the report's frozen_fraction counts it) costs under any
+        # driver, a little: an idle T-rex head breathes with the idle it rides (issue 15).
+        scores -= lam * FROZEN_COST * ((drive[:, None] < MOVING) & frozen[None, :])
     if cost is not None:
         scores -= cost[None, :]
     # Viterbi: following the candidate's own next frame is free, any other move costs jump_cost.

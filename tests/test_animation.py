@@ -232,6 +232,24 @@ def test_a_short_clip_weighs_the_activity_it_plays():
     assert a["frozen_fraction"] < 0.6 and a["activity_ratio"] > 0.1, a
 
 
+def test_a_dead_still_candidate_costs_under_a_still_driver():
+    """Two candidate clips that match the target alike, one held dead still, one breathing
+    (0.3 degrees a frame): under a still driver the paper's score takes either; the frozen
+    cost takes the breathing one (issue 15: a T-rex head held still through every idle)."""
+    from skinmixer.animation import choose_keyframes
+    target = _z(np.zeros(12))
+    still = _z(np.zeros(12))
+    breathe = _z(np.radians(0.3) * np.arange(12))
+    cands = [still, breathe]
+    drive = np.zeros(12)                                   # the driver barely moves
+    part = np.zeros(24)
+    frozen = np.r_[np.ones(12, dtype=bool), np.zeros(12, dtype=bool)]
+    plain, _ = choose_keyframes(target, False, cands, [False, False], np.ones(1))
+    assert (plain < 12).all()                              # the exact match: the still clip
+    path, _ = choose_keyframes(target, False, cands, [False, False], np.ones(1), activity=(drive, part, frozen, 0.2))
+    assert (path >= 12).all(), path
+
+
 def test_poses_are_compared_as_turns_from_each_rigs_mean_pose():
     """Two rigs of different rest conventions: one holds its arm at 90 degrees from its rest
     in every frame (its rest is a T-pose, it idles arms down), the other idles at its rest. As
@@ -244,6 +262,23 @@ def test_poses_are_compared_as_turns_from_each_rigs_mean_pose():
     assert np.abs(np.sum(a * b, axis=-1)).min() > 0.99      # alike, once centred
     assert np.abs(np.sum(down * sway, axis=-1)).max() < 0.75
     assert np.allclose(mean_rotations([], 3), [[0, 0, 0, 1.0]] * 3)
+
+
+@pytest.mark.slow
+def test_a_completed_head_breathes_with_the_idles_it_rides():
+    """trex_head: the T-rex head on the cyberpunk was held dead still through every idle of
+    the human (frozen_fraction 1.0 against its source's 0.57); issue 15's bound is the
+    source's + 0.1."""
+    from conftest import ASSETS, asset
+    from real_mixes import ALL_MIXES
+    models, actions = ALL_MIXES["trex_head"]
+    asset("quaternius/Trex")
+    idles = ["hum:CharacterArmature|Idle_Neutral", "hum:CharacterArmature|Idle_Sword", "hum:CharacterArmature|Wave"]
+    r = mix({"models": {k: dict(v, path=str(ASSETS / v["path"])) for k, v in models.items()}, "actions": actions,
+             "animations": idles, "name": "t"})
+    for a in r.report["animations"]:
+        assert a["frozen_fraction"] <= a["source_frozen_fraction"] + 0.1, a
+        assert a["angular_jitter_ratio"] <= 2 and a["local_jitter_ratio"] <= 2 and a["far_field_error"] < 1e-5, a
 
 
 @pytest.mark.slow
