@@ -34,7 +34,7 @@ from .joint_names import role
 from .metrics.intersection import PROXY_CELLS, Parts, intersection_parts, sampled_frames
 from .model import Clip, Model, Skin, Track
 from .planting import feet
-from .skinning import global_transforms, lbs_many, local_poses, skinning_matrices
+from .skinning import global_transforms, lbs_many, local_poses, poses, skinning_matrices
 from .transforms import quat_conj, quat_mul, quat_normalize, quat_to_matrix, rotvec_to_quat
 
 LEGS = {"thigh", "shin", "foot", "leg"}     # roles of the joints left to planting
@@ -207,9 +207,12 @@ def _dominant(parts: Parts, a: int) -> np.ndarray:
 
 
 def _pose(model: Model, clip: Clip, times: np.ndarray, parts: Parts, skin: Skin):
-    """(G (T, J, 4, 4), P (T, n, 3)): the clip's joint transforms and the parts' vertices at ``times``."""
+    """(G (T, J, 4, 4), P (T, n, 3)): the clip's joint transforms and the parts' vertices at
+    ``times``, posed as the report poses them (morph targets too, where the model has any)."""
     sk = model.skeleton
     G = global_transforms(sk, *local_poses(sk, clip, times))
+    if model.mesh.morph_targets:
+        return G, poses(model, clip, times, vertices=parts.vertices, batched=True, W=parts.weights)
     return G, lbs_many(model.mesh.positions[parts.vertices], skin, skinning_matrices(sk, G), parts.weights)
 
 

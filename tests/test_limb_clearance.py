@@ -105,6 +105,19 @@ def test_no_bound_no_limb_or_nothing_inside_changes_nothing():
     assert done.turns == {} and done.shares["b.swing"] == 0.0
 
 
+def test_short_cubic_or_empty_clips_are_left_alone():
+    """A one-frame clip is measured (here the ball sits wholly inside); a cubic-spline one and a clip
+    with no tracks are skipped without a figure (the report then measures them itself)."""
+    m, fm, owner = _arm_swings_into_body()
+    tr = m.clips[0].tracks[0]
+    one = Clip("a.one", [Track(2, "rotation", tr.times[-1:], tr.values[-1:])])
+    cubic = Clip("a.cubic", [Track(2, "rotation", tr.times, np.repeat(tr.values, 3, axis=0), "CUBICSPLINE")])
+    m.clips = [one, cubic, Clip("a.none", [])]
+    done = clear_limbs(m, fm, limb_roots(m.skeleton, owner), DRIVERS, 45.0)
+    assert set(done.shares) == {"a.one"} and done.shares["a.one"] > 0.2
+    assert np.array_equal(cubic.tracks[0].values, np.repeat(tr.values, 3, axis=0))
+
+
 def _recipe(name: str, clips: list[str]) -> dict:
     """One of tests/real_mixes.py ALL_MIXES with ``clips``; skips without the real assets."""
     from conftest import ASSETS, asset
