@@ -16,10 +16,12 @@ it lowers the clip's intersection.
 
 Legs (those that end in a foot, and joints named as a leg's) are left to planting: a turn
 would lift a planted foot, or stretch a shin to an IK-target foot. So are limbs that hold a
-fused joint (the other part hangs from them). A turned joint of the
-clip's own model no longer takes its rotation from the clip: the report names it
-(``cleared_joints``), and contract 3's far field, over joints that do, leaves its
-vertices out.
+fused joint (the other part hangs from them).
+
+By default only completed limbs turn: a clip's own bones play exactly as in its source (the
+paper's promise). ``completion.own_limb_clearance`` turns the clip's own limbs too; such a
+joint no longer takes its rotation from the clip, the report names it (``cleared_joints``)
+and contract 3's far field, over the joints that do, leaves its vertices out.
 """
 
 from __future__ import annotations
@@ -31,11 +33,12 @@ import numpy as np
 from .geometry import native
 from .geometry.edges import unique_ids
 from .joint_names import role
+from .metrics.animation import rotation_steps
 from .metrics.intersection import PROXY_CELLS, Parts, intersection_parts, sampled_frames
 from .model import Clip, Model, Skin, Track
 from .planting import feet
 from .skinning import global_transforms, lbs_many, local_poses, poses, skinning_matrices
-from .transforms import quat_conj, quat_mul, quat_normalize, quat_to_matrix, rotvec_to_quat
+from .transforms import quat_mul, quat_normalize, quat_to_matrix, rotvec_to_quat
 
 LEGS = {"thigh", "shin", "foot", "leg"}     # roles of the joints left to planting
 SHARE = 0.01        # a frame needs clearing where a part has more than this share of its area inside another
@@ -138,13 +141,13 @@ def clear_limbs(model: Model, face_model: np.ndarray, roots: np.ndarray, drivers
     limbs = [roots[_dominant(parts, a)] for a in range(len(parts.query))]
     drivers = np.array(drivers, dtype=object)
     for clip in model.clips:
-        own = drivers == clip.name.split(".", 1)[0]
-        bounds = np.radians(np.where(own, own_deg, bound_deg))               # (J,)
-        allowed = [(r >= 0) & (bounds[np.maximum(r, 0)] > 0) for r in limbs]
         frames = clip.tracks[0].times if clip.tracks else None
         if frames is None or any(len(tr.times) != len(frames) or tr.interpolation == "CUBICSPLINE"
                                  for tr in clip.tracks):
             continue
+        own = drivers == clip.name.split(".", 1)[0]
+        bounds = np.radians(np.where(own, own_deg, bound_deg))               # (J,)
+        mine = [np.where((r >= 0) & (bounds[np.maximum(r, 0)] > 0), r, -1) for r in limbs]
         # The search runs on the report's sampled frames; the turns are smooth, and are
         # interpolated between them.
         pick_t = sampled_frames(clip)
@@ -155,7 +158,7 @@ def clear_limbs(model: Model, face_model: np.ndarray, roots: np.ndarray, drivers
         worst, turned = 0.0, []
         for _ in range(MAX_TURNS):
             shares = _shares(state[2], parts)
-            pick = _worst_limb(state[2], shares, parts, [np.where(ok, r, -1) for r, ok in zip(limbs, allowed)], tried)
+            pick = _worst_limb(state[2], shares, parts, mine, tried)
             if pick is None:
                 break
             a, b, r = pick
@@ -236,8 +239,8 @@ def _inside(P: np.ndarray, parts: Parts, old=None):
                     # what the clip ends with is measured afresh).
                     hit = np.zeros(len(P[t]), dtype=bool)
                     hit[verts[moved]] = True
-                    corners = unique_ids(proxy[hit[proxy].any(axis=1)])
-                    both = np.concatenate([P[t][corners], old[0][t][corners]])
+                    touched = unique_ids(proxy[hit[proxy].any(axis=1)])
+                    both = np.concatenate([P[t][touched], old[0][t][touched]])
                     swept[(b, t)] = (both.min(axis=0), both.max(axis=0))
     for (a, b), rest in parts.inside.items():
         corners = parts.query[a][0]
@@ -290,11 +293,7 @@ def _acceleration(skeleton, clip: Clip, joint: int) -> float:
     times = clip.tracks[0].times
     if len(times) < 3:
         return 0.0
-    R = local_poses(skeleton, clip, times)[1][:, [joint]]
-    q = quat_mul(quat_conj(R[:-1]), R[1:])
-    q = np.where(q[..., 3:] < 0, -q, q)
-    s = np.linalg.norm(q[..., :3], axis=-1, keepdims=True)
-    w = np.where(s > 1e-12, q[..., :3] / np.maximum(s, 1e-300) * 2 * np.arctan2(s, q[..., 3:]), 2 * q[..., :3])
+    w = rotation_steps(local_poses(skeleton, clip, times)[1][:, [joint]])
     return float(np.degrees(np.linalg.norm(np.diff(w, axis=0), axis=-1)).mean())
 
 

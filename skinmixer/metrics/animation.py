@@ -230,7 +230,7 @@ def source_frozen_fraction(plan, joints: np.ndarray, cache: dict) -> float:
 
 # --- part-frame motion (contract 3: local_jitter_ratio, angular_jitter_ratio, activity_ratio) ---
 
-def _rotvecs(R: np.ndarray) -> np.ndarray:
+def rotation_steps(R: np.ndarray) -> np.ndarray:
     """(F-1, n, 3) rotation vectors (radians) from each frame's local rotations R (F, n, 4) to
     the next's, in the joint's own frame (a constant change of frame keeps their lengths and
     the lengths of their differences)."""
@@ -263,7 +263,7 @@ def _motion(skeleton, clip: Clip | None, times, joints: np.ndarray, tops: np.nda
     inv_top = invert_affine(_rigid(G[:, uniq]))                          # (F, u, 4, 4)
     pos = np.einsum("fnij,fnj->fni", inv_top[:, which], G[:, joints][..., 3])[..., :3]
     jitter = float(np.linalg.norm(np.diff(pos, n=2, axis=0), axis=2).mean())
-    w = _rotvecs(R[:, joints])
+    w = rotation_steps(R[:, joints])
     speed = float(np.degrees(np.linalg.norm(w, axis=-1)).mean())
     accel = float(np.degrees(np.linalg.norm(np.diff(w, axis=0), axis=-1)).mean())
     return jitter, accel, speed
@@ -341,11 +341,11 @@ def part_motion(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: fl
                        if any(x.model == name for x in plan.origins[k])])
         key = ("driver", name, tuple(js.tolist()))
         if key not in cache:
-            cache[key] = [float(np.degrees(np.linalg.norm(_rotvecs(local_poses(m.skeleton, c, t)[1][:, js]),
+            cache[key] = [float(np.degrees(np.linalg.norm(rotation_steps(local_poses(m.skeleton, c, t)[1][:, js]),
                                                           axis=-1)).mean()) if len(t) >= 3 else float("nan")
                           for c in m.clips for t in [frame_times(c)]]
         speeds = [v for v in cache[key] if not np.isnan(v)]
-        here = float(np.degrees(np.linalg.norm(_rotvecs(_posed(model.skeleton, clip, times, posed)[1][:, drv]),
+        here = float(np.degrees(np.linalg.norm(rotation_steps(_posed(model.skeleton, clip, times, posed)[1][:, drv]),
                                                axis=-1)).mean())
         out["driver_activity"] = ratio(here, float(np.median(speeds)) if speeds else float("nan"), STILL_ANGLE)
     return out
