@@ -42,6 +42,7 @@ CROSSFADE = Completion().crossfade    # frames over which a jump between keyfram
 JUMP_COST = Completion().jump_cost    # Viterbi cost of leaving the candidate clip's frame order
 MOVING, STILL = 0.5, 0.4                # activities (over the model's mean) of a moving driver, a still part
 FROZEN_DEG, FROZEN_COST = 0.05, 0.5      # a part held dead still (degrees per frame), and its cost (x activity)
+FROZEN_SPAN = 3                       # ... over this many frames from the candidate frame
 ACTIVITY_SPAN = 15                    # frames over which a candidate's and the driver's activity are averaged
 GAIT_RATES = (1.0, 1.25)  # speeds at which completed legs may play their clips
 STANDING = 0.2                        # ground speeds under this many heights per second: standing
@@ -404,7 +405,8 @@ def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps,
         if legs and ("legs", m) not in candidates:
             candidates[("legs", m)] = _Candidates(plan, m, fps, GAIT_RATES, base=candidates[m])
         cand = candidates[("legs", m) if legs else m]
-        act = (drive, cand.activity(jm, span), cand.frozen(jm, span), opt.activity) if drive is not None else None
+        act = (drive, cand.activity(jm, span), cand.frozen(jm, min(span, FROZEN_SPAN)), opt.activity) \
+            if drive is not None else None
         gait = None
         if legs:
             # A candidate striding on the driver's treadmill (issue 16): the same ground
