@@ -347,7 +347,10 @@ def part_motion(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: fl
         speeds = [v for v in cache[key] if not np.isnan(v)]
         here = float(np.degrees(np.linalg.norm(rotation_steps(_posed(model.skeleton, clip, times, posed)[1][:, drv]),
                                                axis=-1)).mean())
-        out["driver_activity"] = ratio(here, float(np.median(speeds)) if speeds else float("nan"), STILL_ANGLE)
+        # Rounded: the driver's own joints are exact copies of its source, so a clip that is
+        # its model's median one reads 1 up to the last bit (1.0000000000000002 counted as
+        # "more active than its median" for the real centaur's fox.Run).
+        out["driver_activity"] = round(ratio(here, float(np.median(speeds)) if speeds else float("nan"), STILL_ANGLE), 9)
     return out
 
 
