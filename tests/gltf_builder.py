@@ -79,10 +79,13 @@ def strip(n_rows: int = 5):
 
 
 def simple_skin(*, interpolation: str = "LINEAR", weights_ctype: int = 5126, joints_ctype: int = 5121,
-                mesh_node_transform: bool = False, parent_matrix=None) -> Gltf:
-    """SimpleSkin-like file: node 0 = mesh node, node 1 = root joint, node 2 = child joint."""
+                mesh_node_transform: bool = False, parent_matrix=None, nan_rows=()) -> Gltf:
+    """SimpleSkin-like file: node 0 = mesh node, node 1 = root joint, node 2 = child joint;
+    the float weights of vertices ``nan_rows`` all NaN (as in Quaternius' Wasp)."""
     g = Gltf()
     pos, tris, joints, weights = strip()
+    weights = weights.astype(np.float64)
+    weights[list(nan_rows)] = np.nan
     attrs = {"POSITION": g.accessor(pos, minmax=True)}
     attrs["JOINTS_0"] = g.accessor(joints, joints_ctype)
     if weights_ctype == 5126:

@@ -109,6 +109,25 @@ def test_simple_synthetic(tmp_path):
     assert np.allclose(p[top], expect, atol=1e-6)
 
 
+def test_nan_weights_are_read_as_none_and_mended(tmp_path, caplog):
+    """A vertex whose float weights are NaN (Quaternius' Wasp has three; Blender and three.js
+    load it) is read, said once, and takes the skin of its nearest weighted vertex: it moves
+    with the mesh around it instead of staying behind at rest."""
+    plain = read(_write(tmp_path, simple_skin().glb(), "a.glb"))
+    with caplog.at_level(logging.WARNING, logger="skinmixer"):
+        m = read(_write(tmp_path, simple_skin(nan_rows=(9,)).glb(), "b.glb"))
+    text = caplog.text
+    assert "NaN or infinite skin weights" in text and "nearest weighted vertex" in text
+    assert np.isfinite(m.skin.weights).all() and np.allclose(m.skin.weights.sum(axis=1), 1.0)
+    near = int(np.argsort(np.linalg.norm(m.mesh.positions - m.mesh.positions[9], axis=1))[1])
+    assert np.allclose(m.skin.dense(2)[9], plain.skin.dense(2)[near])
+
+
+def test_a_real_asset_with_nan_weights_loads():
+    m = read(asset("quaternius/Wasp"))
+    assert np.isfinite(m.skin.weights).all() and len(m.clips) == 3
+
+
 def test_skinned_node_transform_is_ignored(tmp_path):
     a = read(_write(tmp_path, simple_skin().glb(), "a.glb"))
     b = read(_write(tmp_path, simple_skin(mesh_node_transform=True).glb(), "b.glb"))

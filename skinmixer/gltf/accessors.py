@@ -63,7 +63,7 @@ def _strided(doc: Document, view_index, pointer: str, offset: int, count: int, w
 
 def read_accessor(doc: Document, index, pointer: str, types: tuple[str, ...],
                   components: tuple[int, ...], normalized: tuple[int, ...] = (),
-                  as_float: bool = True) -> np.ndarray:
+                  as_float: bool = True, finite: bool = True) -> np.ndarray:
     """Decode ``accessors[index]``.
 
     Parameters
@@ -75,6 +75,7 @@ def read_accessor(doc: Document, index, pointer: str, types: tuple[str, ...],
     components : accepted componentTypes when not normalized
     normalized : componentTypes accepted with ``normalized: true``
     as_float : return float64 (normalized ints mapped to [0, 1] / [-1, 1]); else int64
+    finite : a float NaN or infinity is an error; else it is returned for the caller to mend
 
     Returns
     -------
@@ -125,7 +126,7 @@ def read_accessor(doc: Document, index, pointer: str, types: tuple[str, ...],
         _apply_sparse(doc, acc["sparse"], f"{where}.sparse", out, ctype, count, width)
     if ctype == 5126:
         bad = ~np.isfinite(out)
-        if bad.any():
+        if bad.any() and finite:
             row = int(np.argwhere(bad)[0][0])
             raise doc.error(where, f"element {row} is NaN or infinite")
         return out.astype(np.float64)

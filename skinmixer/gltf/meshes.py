@@ -176,7 +176,7 @@ def _merge(doc: Document, parts: list[dict], n_targets: int, target_meta: list, 
     width = max(p["weights"].shape[1] for p in parts)
     J = np.vstack([np.pad(p["joints"], ((0, 0), (0, width - p["joints"].shape[1]))) for p in parts])
     W = np.vstack([np.pad(p["weights"], ((0, 0), (0, width - p["weights"].shape[1]))) for p in parts])
-    skin = _normalize_skin(J, W, first_joint, warn)
+    skin = _normalize_skin(J, W, first_joint, warn, pos)
     targets = []
     for t in range(n_targets):
         dp, dn = np.zeros((total, 3)), None
@@ -211,7 +211,7 @@ def _in_order(J: np.ndarray, W: np.ndarray) -> bool:
     return True
 
 
-def _normalize_skin(J: np.ndarray, W: np.ndarray, first_joint: str, warn) -> Skin:
+def _normalize_skin(J: np.ndarray, W: np.ndarray, first_joint: str, warn, positions: np.ndarray | None = None) -> Skin:
     """Skin of (V, K) joints and weights: a joint listed twice on a vertex summed, sorted by
     decreasing weight, renormalized; a vertex with no weight is bound to joint 0 (named
     ``first_joint`` in the warning)."""
@@ -245,7 +245,17 @@ def _normalize_skin(J: np.ndarray, W: np.ndarray, first_joint: str, warn) -> Ski
     W[W <= 0] = 0.0
     s = W.sum(axis=1)
     zero = s <= 0
-    if zero.any():
+    if zero.any() and positions is not None and (~zero).any():
+        # A vertex with no weight (or only NaN ones) takes the skin of the nearest vertex
+        # that has one: bound to the first joint, it would stay behind at rest while the
+        # body around it moves.
+        from scipy.spatial import cKDTree
+        _, near = cKDTree(positions[~zero]).query(positions[zero])
+        src = np.nonzero(~zero)[0][near]
+        warn("zerow", f"{int(zero.sum())} vertices have no skin weight; they take the nearest weighted vertex's")
+        W[zero], J[zero] = W[src], J[src]
+        s = W.sum(axis=1)
+    elif zero.any():
         warn("zerow", f"{int(zero.sum())} vertices have no skin weight; bound to joint {first_joint!r}")
         W[zero, 0], J[zero, 0] = 1.0, 0
         s = W.sum(axis=1)

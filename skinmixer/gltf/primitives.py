@@ -85,11 +85,12 @@ def read_primitive(doc: Document, prim: dict, where: str, xform: np.ndarray, joi
     return part
 
 
-def _attribute(doc: Document, attrs: dict, a: str, name: str, nv: int, types, comps, norm):
-    """(nv, C) float64 attribute ``name`` (None where absent) of the attributes at ``a``."""
+def _attribute(doc: Document, attrs: dict, a: str, name: str, nv: int, types, comps, norm, finite: bool = True):
+    """(nv, C) float64 attribute ``name`` (None where absent) of the attributes at ``a``
+    (NaN and infinities an error, unless not ``finite``)."""
     if name not in attrs:
         return None
-    arr = read_accessor(doc, attrs[name], f"{a}.{name}", types, comps, norm)
+    arr = read_accessor(doc, attrs[name], f"{a}.{name}", types, comps, norm, finite=finite)
     if arr.shape[0] != nv:
         raise doc.error(f"{a}.{name}", f"has {arr.shape[0]} elements but POSITION has {nv}")
     return arr
@@ -97,7 +98,7 @@ def _attribute(doc: Document, attrs: dict, a: str, name: str, nv: int, types, co
 
 def _influences(doc: Document, attrs: dict, a: str, nv: int, joint_map: np.ndarray, warn):
     """(nv, 4 n) output joints and weights of every ``JOINTS_n`` / ``WEIGHTS_n`` set;
-    negative weights become 0, the joint of a zero weight is 0."""
+    negative, NaN and infinite weights become 0, the joint of a zero weight is 0."""
     if "JOINTS_0" not in attrs or "WEIGHTS_0" not in attrs:
         raise doc.error(a, "a skinned primitive needs JOINTS_0 and WEIGHTS_0")
     js, ws, k = [], [], 0
@@ -105,13 +106,19 @@ def _influences(doc: Document, attrs: dict, a: str, nv: int, joint_map: np.ndarr
         if f"JOINTS_{k}" not in attrs or f"WEIGHTS_{k}" not in attrs:
             raise doc.error(a, f"JOINTS_{k} and WEIGHTS_{k} must come together")
         jj = read_accessor(doc, attrs[f"JOINTS_{k}"], f"{a}.JOINTS_{k}", ("VEC4",), U8_U16, as_float=False)
-        ww = _attribute(doc, attrs, a, f"WEIGHTS_{k}", nv, ("VEC4",), FLOAT, U8_U16)
+        # NaN weights are read as 0, with a warning (Quaternius' Wasp has three vertices of
+        # them; Blender and three.js load it): a vertex left with none is bound as below.
+        ww = _attribute(doc, attrs, a, f"WEIGHTS_{k}", nv, ("VEC4",), FLOAT, U8_U16, finite=False)
         if jj.shape[0] != nv:
             raise doc.error(f"{a}.JOINTS_{k}", f"has {jj.shape[0]} elements but POSITION has {nv}")
         js.append(jj)
         ws.append(ww)
         k += 1
     joints, weights = np.hstack(js), np.hstack(ws)
+    bad = ~np.isfinite(weights)
+    if bad.any():
+        warn("nanw", f"{int(bad.any(axis=1).sum())} vertices have NaN or infinite skin weights; read as 0")
+        weights = np.where(bad, 0.0, weights)
     if (weights < 0).any():
         warn("negw", "negative skin weights set to 0")
         weights = np.maximum(weights, 0.0)
