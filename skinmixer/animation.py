@@ -176,11 +176,11 @@ class _Candidates:
             out = np.zeros(len(mine), dtype=bool)
         else:
             dot = np.abs(np.sum(mine * mine[self.next], axis=-1)).clip(0, 1)
-            out = np.degrees(2 * np.arccos(dot)).max(axis=1) <= FROZEN_DEG
-            c = np.arange(len(out))
+            still = np.degrees(2 * np.arccos(dot)).max(axis=1) <= FROZEN_DEG
+            out, c = still.copy(), np.arange(len(still))
             for _ in range(span - 1):
                 c = self.next[c]
-                out &= np.degrees(2 * np.arccos(dot[c])).max(axis=1) <= FROZEN_DEG
+                out &= still[c]
         self._activity[key] = out
         return out
 

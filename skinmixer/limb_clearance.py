@@ -64,14 +64,12 @@ def limb_roots(skeleton, owner: np.ndarray) -> np.ndarray:
     """
     par = skeleton.parents
     n = len(par)
-    kids = np.bincount(par[par >= 0], minlength=n)
     roles = [role(x) for x in skeleton.names]
-    hands = {"hand", "finger"}
+    hand = np.array([r in ("hand", "finger") for r in roles], dtype=bool)
+    kids = np.bincount(par[par >= 0], minlength=n)
     # A joint whose children are a hand's fingers or palms does not branch the body.
-    branches = kids > 1
-    for k in np.nonzero(branches)[0]:
-        if roles[k] == "hand" or all(roles[c] in hands for c in np.nonzero(par == k)[0]):
-            branches[k] = False
+    other_kids = np.bincount(par[(par >= 0) & ~hand], minlength=n)
+    branches = (kids > 1) & ~(np.array([r == "hand" for r in roles], dtype=bool) | (other_kids == 0))
     start = -np.ones(n, dtype=np.int64)
     for k in range(n):                       # parents precede their children
         p = par[k]
@@ -89,11 +87,13 @@ def limb_roots(skeleton, owner: np.ndarray) -> np.ndarray:
     limb_bad = np.zeros(n, dtype=bool)
     limb_bad[start[(start >= 0) & bad]] = True
     start[(start >= 0) & limb_bad[np.maximum(start, 0)]] = -1
-    # A shoulder's limb turns at the arm below it.
-    for r in np.unique(start[start >= 0]):
-        child = np.nonzero((par == r) & (start == r))[0]
-        if roles[r] == "shoulder" and len(child) == 1:
-            start[(start == r) & (np.arange(n) != r)] = child[0]
+    # A shoulder's limb turns at the arm below it: its one child in the limb.
+    inner = np.nonzero((par >= 0) & (start >= 0) & (start == np.where(par >= 0, par, -2)))[0]
+    limb_kids = np.bincount(par[inner], minlength=n)
+    for c in inner:
+        r = par[c]
+        if roles[r] == "shoulder" and limb_kids[r] == 1:
+            start[(start == r) & (np.arange(n) != r)] = c
     return start
 
 
@@ -168,8 +168,8 @@ def clear_limbs(model: Model, face_model: np.ndarray, roots: np.ndarray, drivers
                 continue
             every = _every_frame(turn, pick_t, len(frames))
             candidate = _turned(sk, clip, r, every)
-            if _acceleration(sk, candidate, r) > max(ACCEL_GROWTH * _acceleration(sk, clip, r),
-                                                     _acceleration(sk, clip, r) + ACCEL_ADDED):
+            before = _acceleration(sk, clip, r)
+            if _acceleration(sk, candidate, r) > max(ACCEL_GROWTH * before, before + ACCEL_ADDED):
                 continue         # the turn would shake the limb more than it clears it
             G, P = _pose(model, candidate, times, parts, skin)
             trial = (G, P, *_inside(P, parts, state[1:]))

@@ -13,20 +13,19 @@ import numpy as np
 from .animation import carry_morph_tracks, check_budget, complete_animations
 from .burial import RestBody
 from .clearance import clear_intersections
-from .limb_clearance import clear_limbs, limb_roots
 from .errors import GltfError
 from .outputs import stop_if_signalled
 from .fusion import Surface, fuse
 from .fusion import preview as surface_preview
 from .gltf import read
+from .limb_clearance import clear_limbs, limb_roots
 from .model import Mesh, Model
 from .placement import apart_grafts
 from .plan import Plan, make_plan
 from .recipe import Recipe, RecipeError, load_recipe, parse_recipe, suggest
 from .memory import release
 from .metrics.inputs import InputFigures
-from .metrics.mesh import face_provenance
-from .report import build_report
+from .report import build_report, output_provenance
 from .transfer import transfer
 
 log = logging.getLogger("skinmixer")
@@ -173,7 +172,7 @@ def mix(recipe, stage=None, preview: bool = False, progress=None) -> Result:
             c = rec.completion
             if max(c.limb_clearance, c.own_limb_clearance) > 0:
                 owner = np.array([surf.models.index(o[0].model) if len(o) == 1 else -1 for o in plan.origins])
-                prov = face_provenance(mesh.positions, mesh.triangles, [plan.models[n].mesh for n in surf.models])
+                prov = output_provenance(plan, surf, model)
                 limbs = clear_limbs(model, prov[0], limb_roots(model.skeleton, owner), plan.drivers,
                                     c.limb_clearance, c.own_limb_clearance)
         done("animations", t)

@@ -52,7 +52,7 @@ def mesh_section(plan, surf, model: Model, provenance=None, figures: InputFigure
                 "preserved_faces": model.mesh.n_faces, "junction_faces": 0, "open_seam_edges": None}
     facts = {k: surf.facts[k] for k in FUSION_FACTS if k in surf.facts}
     inputs = {n: plan.models[n].mesh for n in surf.models}
-    provenance = provenance if provenance is not None else _provenance(plan, surf, model)
+    provenance = provenance if provenance is not None else output_provenance(plan, surf, model)
     topo = figures.topology(list(inputs)) if figures is not None else None
     return {**facts, **model_mesh_metrics(model, inputs, surf.facts["voxel"], plan.recipe.fusion, provenance,
                                           _bodies(surf, model), topo),
@@ -82,7 +82,7 @@ def animation_section(plan, surf, model: Model, provenance=None, cleared: dict |
     figures = figures if figures is not None else InputFigures(plan, background=False)
     diag = float(np.linalg.norm(np.ptp(model.mesh.positions, axis=0))) or 1.0
     names = list(surf.models)
-    fm, fs = provenance if provenance is not None else _provenance(plan, surf, model)
+    fm, fs = provenance if provenance is not None else output_provenance(plan, surf, model)
     cache: dict = {}
     frozen_cache: dict = {}
     motion_cache: dict = {}
@@ -152,7 +152,7 @@ def _source_stretch(figures: InputFigures, names: list[str], src_name: str, clip
     return out
 
 
-def _provenance(plan, surf, model: Model):
+def output_provenance(plan, surf, model: Model):
     """Input model and source face of every output face (the verbatim ones), found once."""
     return face_provenance(model.mesh.positions, model.mesh.triangles, [plan.models[n].mesh for n in surf.models])
 
@@ -168,7 +168,7 @@ def build_report(plan, surf, transferred, model: Model, timings: dict, cleared: 
     preview = bool(surf.facts.get("preview"))
     inputs = {n: plan.models[n] for n in surf.models}
     maps = {n: weight_map(plan, n) for n in surf.models}
-    prov = provenance if provenance is not None else _provenance(plan, surf, model)
+    prov = provenance if provenance is not None else output_provenance(plan, surf, model)
     if preview:
         mesh, animations = mesh_section(plan, surf, model, prov), []
     else:

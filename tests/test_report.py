@@ -52,7 +52,7 @@ def test_the_sections_side_by_side_give_the_sections_one_after_the_other():
     from skinmixer.transfer import transfer
     r = mixed_sample("centaur")
     out = report.build_report(r.plan, r.surface, transfer(r.plan, r.surface), r.model, {})
-    prov = report._provenance(r.plan, r.surface, r.model)
+    prov = report.output_provenance(r.plan, r.surface, r.model)
     alone = {"mesh": report.mesh_section(r.plan, r.surface, r.model, prov),
              "animations": report.animation_section(r.plan, r.surface, r.model, prov, {})}
     want = json.dumps(alone, sort_keys=True, default=float)
