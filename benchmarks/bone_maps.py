@@ -1,6 +1,7 @@
 """Bone maps against the labelled set (tests/bone_map_labels.py): how many of the obvious
 donor-to-receiver joint pairs across studios the plan gets right, per mix and in all, and
-each miss, with the paper's criteria and with the joints' names and sides as well (not a test).
+each miss, with the default method (the paper's criteria with the joints' names and sides) and
+with ``bone_map.method: "paper"`` (not a test).
 
     python benchmarks/bone_maps.py [--json]
 
@@ -20,12 +21,12 @@ sys.path.insert(0, str(ROOT / "tests"))
 from bone_map_labels import LABELS  # noqa: E402
 
 
-MODES = {"paper": {}, "names": {"names": 0.5, "sides": 0.5}}     # recipe "bone_map" options
+MODES = {"skinmixer": {}, "paper": {"method": "paper"}}     # recipe "bone_map" options
 
 
-def score(name: str, mode: str = "paper") -> tuple[int, int, list[str]]:
+def score(name: str, mode: str = "skinmixer") -> tuple[int, int, list[str]]:
     """(right, labelled, misses as "donor joint -> got (expected ...)") for one mix, with the
-    paper's criteria or with the names and sides too."""
+    default method or the paper's."""
     from skinmixer.pipeline import plan_recipe
     models, actions, donor, labels = LABELS[name]
     rec = {"models": {k: dict(v, path=str(ASSETS / v["path"])) for k, v in models.items()}, "actions": actions,

@@ -87,12 +87,18 @@ class BoneMapOptions:
     valence: float = _opt(0.1, 0.0, 1.0, "weight of the valence (children count) similarity")
     bonus_unused: float = _opt(0.5, 0.0, 10.0, "bonus for an output joint no input joint maps to yet")
     bonus_uncertain: float = _opt(0.1, 0.0, 10.0, "bonus for an output joint already used, with confidence < 1")
-    names: float = _opt(0.0, 0.0, 1.0, "weight of what the joints' names say of their roles (thigh, UpperLeg, "
-                                       "Leg01...); 0.5 with sides 0.5 maps 96 % of the labelled cross-studio "
-                                       "pairs right, the paper's criteria (0, 0) 37 %")
-    sides: float = _opt(0.0, 0.0, 10.0, "penalty for mapping a joint onto one of another side: left onto right, "
+    names: float = _opt(0.5, 0.0, 1.0, "weight of what the joints' names say of their roles (thigh, UpperLeg, "
+                                       "Leg01...; beyond the paper)")
+    sides: float = _opt(0.5, 0.0, 10.0, "penalty for mapping a joint onto one of another side: left onto right, "
                                         "or a sided joint onto a centre one and back (sides from names, else "
-                                        "from positions across the body)")
+                                        "from positions across the body; beyond the paper)")
+    method: str = _opt("skinmixer", "skinmixer", "paper", "\"skinmixer\": the paper's four criteria with the "
+                       "names and sides (96 % of the labelled cross-studio pairs right); \"paper\": the paper's "
+                       "criteria alone, names and sides ignored (37 %)", kind="choice")
+
+    def criteria(self) -> "BoneMapOptions":
+        """These options as the similarity uses them: with ``method`` "paper", no names or sides."""
+        return dataclasses.replace(self, names=0.0, sides=0.0) if self.method == "paper" else self
 
 
 @dataclass(frozen=True)
@@ -158,6 +164,11 @@ def parse_options(cls, raw, key: str):
     for name, value in raw.items():
         meta = fields[name].metadata
         lo, hi = meta["range"]
+        if meta["kind"] == "choice":
+            if value not in (lo, hi):
+                raise ValueError((f"{key}.{name}", f"must be \"{lo}\" or \"{hi}\""))
+            values[name] = value
+            continue
         span = f"in [{lo:g}, {hi:g}]"
         if meta["kind"] == "pair":
             if not (isinstance(value, list) and len(value) == 2 and all(_number(v) and lo <= v <= hi for v in value)):

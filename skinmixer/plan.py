@@ -373,7 +373,7 @@ def bone_map(sk: Skeleton, sk_r: Skeleton, initial: np.ndarray, options: BoneMap
     each other joint is reached from an assigned neighbour b' (greedy, best score first)
     and gets ``confidence(b') * s`` with s the similarity of the chosen candidate.
     """
-    o = options or BoneMapOptions()
+    o = (options or BoneMapOptions()).criteria()
     target = np.array(initial, dtype=np.int64)
     conf = np.where(target >= 0, 1.0, 0.0)
     pos, root, param, val = _tree_features(sk)

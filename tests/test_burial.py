@@ -42,16 +42,18 @@ def test_no_other_part_no_cost():
 
 @pytest.mark.slow
 def test_the_wolf_taur_torso_stays_out_of_the_wolf():
-    """The mech's torso on a wolf (wolf_taur) in the wolf's Walk and Idle: completed from the
-    mech's clips, it had its arms and belly in the wolf's back (4 % of its area); with the
-    frame cost the completion picks poses that stay out (under 2 %)."""
+    """The mech's torso on a wolf (wolf_taur) in the wolf's Walk, Idle_2_HeadLow and Death:
+    completed from the mech's clips, it had its arms and belly in the wolf's back (4-5 % of
+    its area); with the frame cost the completion picks poses that stay out (under 2 %). (The
+    wolf's Idle was one of these until the bone maps read names: 1.7 % without the cost.)"""
     from conftest import ASSETS, asset
     from real_mixes import GAME_MIXES
     from skinmixer.pipeline import mix
     models, actions = GAME_MIXES["wolf_taur"]
     asset("quaternius/Wolf")
     recipe = {"models": {k: dict(v, path=str(ASSETS / v["path"])) for k, v in models.items()}, "actions": actions,
-              "animations": ["wolf:AnimalArmature|Walk", "wolf:AnimalArmature|Idle"], "name": "t"}
+              "animations": ["wolf:AnimalArmature|Walk", "wolf:AnimalArmature|Idle_2_HeadLow",
+                             "wolf:AnimalArmature|Death"], "name": "t"}
     # The frame cost alone: the limb clearance, which turns what is left, is off on both sides.
     on = {a["name"]: a for a in mix(dict(recipe, completion={"limb_clearance": 0.0})).report["animations"]}
     off = {a["name"]: a for a in mix(dict(recipe, completion={"burial": 0.0, "limb_clearance": 0.0})).report["animations"]}

@@ -132,12 +132,13 @@ def _recipe(name: str, clips: list[str]) -> dict:
 @pytest.mark.slow
 @pytest.mark.parametrize("name, clips, options", [
     ("wolf_taur", ["wolf:AnimalArmature|Attack", "wolf:AnimalArmature|Gallop", "wolf:AnimalArmature|Idle_2_HeadLow"], {}),
-    ("arm_swap", ["human:air_land_root.001"], {}),
+    ("game_arm_swap", ["cyber:CharacterArmature|Roll"], {}),
     ("centaur", ["human:run_root.001", "human:dash_root.001"], {"own_limb_clearance": 30.0}),
 ])
 def test_real_mixes_clear_limbs_and_keep_their_far_field(name, clips, options):
     """wolf_taur: the completed mech torso's arms hang into the wolf's back in the wolf's
-    clips; arm_swap: the completed arm lands in the body; the centaur's own hands sink into
+    clips; game_arm_swap: a completed forearm rolls into the body (arm_swap's landing did
+    until the bone maps read names, 2026-12-23); the centaur's own hands sink into
     the fox's back (turned only where the recipe allows the clip's own limbs). No clip gets
     worse, the turned joints are named, the far field holds over what still plays its
     source, and the figure reported is what the plain measure finds."""
@@ -159,5 +160,5 @@ def test_real_mixes_clear_limbs_and_keep_their_far_field(name, clips, options):
             turned += 1
             assert 0 < a["limb_clearance_deg"] <= 30
     assert turned == len(clips)
-    assert sum(a["self_intersection"] <= 0.01 for a in result.report["animations"]) > \
-        sum(a["self_intersection"] <= 0.01 for a in off.values()) or options
+    assert sum(a["self_intersection"] for a in result.report["animations"]) < \
+        sum(a["self_intersection"] for a in off.values()) - 1e-6

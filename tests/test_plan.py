@@ -53,8 +53,10 @@ def test_centaur_bone_maps(centaur):
     assert _map(centaur, "fox", "b_Head_05")[0] in ("neck_01", "head")
     assert _map(centaur, "fox", "b_Neck_04") == ("b_Neck_04", 1.0)
     assert _map(centaur, "human", "spine_01") == ("b_Neck_04", 1.0)
+    # The human's pelvis, under the fused spine_01, lands on the fox's spine below its neck,
+    # or (by its name, the default since names count) on the fox's pelvis, b_Hip_01.
     name, conf = _map(centaur, "human", "pelvis")
-    assert name in ("b_Spine02_03", "b_Spine01_02") and 0 < conf < 1
+    assert name in ("b_Spine02_03", "b_Spine01_02", "b_Hip_01") and 0 < conf < 1
     for model, (tgt, conf) in centaur.bone_maps.items():
         assert (tgt >= 0).all() and ((conf > 0) & (conf <= 1)).all()
 
@@ -186,15 +188,16 @@ def test_scale_auto_matches_a_replaced_part_else_the_heights():
 def test_bone_maps_on_the_labelled_set_across_studios():
     """Issue 15's labelled set (tests/bone_map_labels.py: 84 obvious donor-to-receiver pairs
     over 7 mixes of skeletons from 5 studios) is well formed, and the maps get at least the
-    share they got: 31 of 84 with the paper's criteria, 81 (96 %, the issue's target is 90 %)
-    with the joints' names and sides (``bone_map`` names 0.5, sides 0.5, a sided joint kept
-    off centre ones: 67 without that, at names 0.3). A guard against getting worse."""
+    share they got: 81 (96 %, the issue's target is 90 %) by default, the paper's criteria with
+    the joints' names and sides (names 0.5, sides 0.5, a sided joint kept off centre ones: 67
+    without that, at names 0.3), and 31 of 84 with ``bone_map.method: "paper"``. A guard against
+    getting worse."""
     import sys
     from bone_map_labels import LABELS
     sys.path.insert(0, str(ROOT / "benchmarks"))
     from bone_maps import score
     from skinmixer.gltf import read
-    right, total = {"paper": 0, "names": 0}, 0
+    right, total = {"paper": 0, "skinmixer": 0}, 0
     for name, (models, actions, donor, labels) in LABELS.items():
         for spec in models.values():
             asset(spec["path"][:-4])
@@ -204,7 +207,7 @@ def test_bone_maps_on_the_labelled_set_across_studios():
             r, n, _ = score(name, mode)
             right[mode] += r
         total += n
-    assert total >= 60 and right["paper"] >= 31 and right["names"] >= 81, (right, total)
+    assert total >= 60 and right["paper"] >= 31 and right["skinmixer"] >= 81, (right, total)
 
 
 def _chain_skeleton(names, parents, points):
@@ -221,7 +224,8 @@ def _chain_skeleton(names, parents, points):
 def test_sides_keep_a_sided_joint_off_the_centre():
     """A leg whose first joint sits at the hip socket (cesium_man's ``leg_joint_L_1``) onto a
     rig with a centre pelvis joint and then the thigh: without the sides, the chain shifts by
-    one (the socket onto the pelvis); with them, the socket maps onto the thigh."""
+    one (the socket onto the pelvis); with them (the default), the socket maps onto the thigh;
+    ``method: "paper"`` ignores them."""
     from skinmixer.options import BoneMapOptions
     from skinmixer.plan import bone_map
     donor = _chain_skeleton(["root", "leg_1_L", "leg_2_L", "leg_3_L"], [-1, 0, 1, 2],
@@ -229,7 +233,8 @@ def test_sides_keep_a_sided_joint_off_the_centre():
     out = _chain_skeleton(["root", "Body", "UpperLeg.L", "LowerLeg.L", "Foot.L"], [-1, 0, 1, 2, 3],
                           [[0, 1.05, 0], [0, 1.0, 0], [0.1, 0.9, 0], [0.1, 0.5, 0], [0.1, 0.05, 0]])
     start = np.array([0, -1, -1, -1])
-    plain, _ = bone_map(donor, out, start, BoneMapOptions())
-    sided, _ = bone_map(donor, out, start, BoneMapOptions(sides=0.5))
-    assert out.names[plain[1]] == "Body"
+    plain, _ = bone_map(donor, out, start, BoneMapOptions(names=0, sides=0))
+    sided, _ = bone_map(donor, out, start, BoneMapOptions())
+    paper, _ = bone_map(donor, out, start, BoneMapOptions(method="paper"))
+    assert out.names[plain[1]] == "Body" and np.array_equal(paper, plain)
     assert [out.names[t] for t in sided[1:]] == ["UpperLeg.L", "LowerLeg.L", "Foot.L"]

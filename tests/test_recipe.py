@@ -128,12 +128,16 @@ def test_fusion_and_bone_map_options_are_parsed_and_checked():
     assert r.fusion == FusionParams() and r.bone_map == BoneMapOptions()
     r = parse_recipe(dict(base, fusion={"trim": 2, "max_grid_cells": 10000}, bone_map={"valence": 0.5}), Path("."))
     assert r.fusion.trim == 2.0 and r.fusion.max_grid_cells == 10000 and r.fusion.agree == FusionParams().agree
-    assert r.bone_map.valence == 0.5
+    assert r.bone_map.valence == 0.5 and r.bone_map.method == "skinmixer"
+    r = parse_recipe(dict(base, bone_map={"method": "paper", "names": 0.7}), Path("."))
+    assert r.bone_map.criteria().names == 0 and r.bone_map.criteria().sides == 0 and r.bone_map.names == 0.7
     for key, bad, field_ in [("fusion", {"trim": 0}, "fusion.trim"), ("fusion", {"trim": "big"}, "fusion.trim"),
                              ("fusion", {"max_grid_cells": 1.5}, "fusion.max_grid_cells"),
                              ("fusion", {"voxel": 1}, "fusion.voxel"), ("fusion", [], "fusion"),
                              ("bone_map", {"geometric": -1}, "bone_map.geometric"),
-                             ("bone_map", {"geometric": float("nan")}, "bone_map.geometric")]:
+                             ("bone_map", {"geometric": float("nan")}, "bone_map.geometric"),
+                             ("bone_map", {"method": "Paper"}, "bone_map.method"),
+                             ("bone_map", {"method": 1}, "bone_map.method")]:
         with pytest.raises(RecipeError) as e:
             parse_recipe(dict(base, **{key: bad}), Path("."), "r.mix.json")
         assert e.value.field == field_ and str(e.value).startswith("r.mix.json: " + field_)
