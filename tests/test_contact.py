@@ -125,3 +125,20 @@ def test_a_moved_replace_still_moves_exactly_in_its_own_clips():
     clip = next(c.name for c in plan_recipe(rec).models[donor].clips)
     r = mix(dict(rec, animations=[f"{donor}:{clip}"]))
     assert r.report["animations"][0]["far_field_error"] < 1e-5
+
+
+def test_wings_sunk_in_a_chest_are_not_floating():
+    """Quaternius' wasp wings attached to the cyberpunk's chest: their roots sit inside the
+    chest, no wing vertex near its surface. They are attached, not floating: no
+    ``floating_body`` warning, one body (before: 3 bodies, 2 floating pieces)."""
+    from conftest import ASSETS
+    asset("quaternius/Wasp")
+    asset("quaternius/cyberpunk_Character")
+    rec = {"name": "wings", "animations": "none",
+           "models": {"hum": {"path": str(ASSETS / "quaternius/cyberpunk_Character.glb")},
+                      "wasp": {"path": str(ASSETS / "quaternius/Wasp.glb"), "scale": "auto"}},
+           "actions": [{"op": "attach", "target": "hum:Chest", "source": "wasp:Wing.L"},
+                       {"op": "attach", "target": "hum:Chest", "source": "wasp:Wing.R"}]}
+    r = mix(rec)
+    assert r.report["mesh"]["bodies"] == 1, r.report["mesh"]
+    assert "floating_body" not in [w["code"] for w in r.report["warnings"]]

@@ -8,6 +8,9 @@ from scipy.sparse.csgraph import connected_components
 
 from .edges import unique_ids, weld_by_position
 
+SUNK_SAMPLE = 256    # vertices of a body tried for lying inside another
+SUNK_BODIES = 64     # bodies beyond this many are not tried (a cloud of separate pieces)
+
 
 def face_components(triangles: np.ndarray, n_vertices: int) -> np.ndarray:
     """(F,) int64 component label per face (faces sharing a vertex are connected)."""
@@ -31,8 +34,9 @@ def contact_bodies(positions: np.ndarray, triangles: np.ndarray, tol: float) -> 
     """(F,) int body label per face: mesh components (after welding) merged where one's
     vertices come within ``tol`` of another's surface.
 
-    A segmented character (mannequiny is 60 pieces) is one body made of pieces that touch;
-    a part left floating beside it is a body of its own.
+    A segmented character (mannequiny is 60 pieces) is one body made of pieces that touch,
+    or that start inside another (:func:`_merge_sunk`); a part left floating beside it is a
+    body of its own.
     """
     comp = face_components(weld_by_position(positions)[triangles], len(positions))
     if not len(comp):
@@ -86,7 +90,29 @@ def contact_bodies(positions: np.ndarray, triangles: np.ndarray, tol: float) -> 
         d2, idx, _ = _native().point_mesh_squared_distance(p, positions, triangles[faces])
         for o in np.unique(comp[faces][idx[d2 <= tol * tol]]):
             parent[root(c)] = root(int(o))
+    _merge_sunk(positions, triangles, comp, parent, root)
     return np.array([root(c) for c in range(n)])[comp]
+
+
+def _merge_sunk(positions: np.ndarray, triangles: np.ndarray, comp: np.ndarray, parent: np.ndarray, root) -> None:
+    """Join a body that starts inside another (a wasp's wing with its root sunk in a chest:
+    none of its vertices near the chest's surface, some of them inside its volume) to it:
+    it is attached, not floating. Up to ``SUNK_SAMPLE`` vertices of each body are tried by
+    winding number (> 1/2) against the faces of the rest, then of each other body."""
+    label = np.array([root(c) for c in range(len(parent))])[comp]          # (F,) body per face
+    bodies = unique_ids(label)
+    if not 1 < len(bodies) <= SUNK_BODIES:
+        return
+    wn = _native().fast_winding_number
+    for b in bodies:
+        mine = label == b
+        v = unique_ids(triangles[mine])
+        p = positions[v[::-(-len(v) // SUNK_SAMPLE)]]
+        if not (wn(positions, triangles[~mine], p) > 0.5).any():
+            continue
+        for o in bodies:
+            if o != b and root(int(o)) != root(int(b)) and (wn(positions, triangles[label == o], p) > 0.5).any():
+                parent[root(int(b))] = root(int(o))
 
 
 def _native():
