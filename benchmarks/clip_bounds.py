@@ -86,7 +86,8 @@ def main():
         bad = [r for r in rows if not ok(r)]
         print(f"| {name} | {len(rows) - len(bad)} / {len(rows)} | {len(bad)} |")
     both = sum(BOUNDS["15: local jitter <= 2"](r) and BOUNDS["15: angular jitter <= 2"](r) for r in rows)
-    print(f"\nboth jitter bounds: {both} / {len(rows)}")
+    every = sum(all(ok(r) for ok in BOUNDS.values()) for r in rows)
+    print(f"\nboth jitter bounds: {both} / {len(rows)}; every bound at once: {every} / {len(rows)}")
     if args.list:
         for name, ok in BOUNDS.items():
             bad = [f"{r['mix']}:{r['clip']}" for r in rows if not ok(r)]

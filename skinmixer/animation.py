@@ -33,7 +33,7 @@ from .planting import feet, ground_velocity, lift_above_ground, plant_feet, rest
 from .secondary import add_secondary
 from .skinning import global_transforms, local_poses, tree_products
 from .transforms import (continuous_signs, decompose_matrix, invert_affine, matrix_to_quat, quat_mul,
-                         quat_normalize, slerp)
+                         quat_normalize, slerp, trs_to_matrix)
 
 FPS = 30
 # Completion defaults; a recipe's "completion" object overrides them (see options.Completion).
@@ -45,6 +45,7 @@ FROZEN_DEG, FROZEN_COST = 0.05, 0.5      # a part held dead still (degrees per f
 FROZEN_SPAN = 3                       # ... over this many frames from the candidate frame
 ACTIVITY_SPAN = 15                    # frames over which a candidate's and the driver's activity are averaged
 GAIT_RATES = (1.0, 1.25)  # speeds at which completed legs may play their clips
+POSED_FRAMES = 8                      # frames of a clip whose poses the burial cost tries
 STANDING = 0.2                        # ground speeds under this many heights per second: standing
 
 
@@ -284,7 +285,7 @@ def transfer_clip(plan: Plan, model_name: str, clip: Clip, fps: int = FPS, candi
         if scaled[k]:
             tracks.append(Track(k, "scale", times.copy(), s[:, k]))
     completed, ground = _completed_tracks(plan, model_name, clip, times, driver,
-                                          candidates if candidates is not None else {}, fps, body)
+                                          candidates if candidates is not None else {}, fps, body, (t, r, s))
     opt = plan.recipe.completion
     if opt.travel > 0:
         _carry_travel(sk_r, completed, driven, src.skeleton, G, times, opt.travel)
@@ -354,10 +355,12 @@ def _carry_travel(sk_r, tracks: list[Track], driven: np.ndarray, src_skeleton, G
 
 
 def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps,
-                      body=None) -> tuple[list[Track], np.ndarray | None]:
+                      body=None, pose=None) -> tuple[list[Track], np.ndarray | None]:
     """Rotation tracks (and translation tracks where the source keys translations) of the
     joints no input of this clip drives, from chosen keyframes; and (T, 3) the treadmill the
-    completed legs stride on along the chosen frames (None without completed legs)."""
+    completed legs stride on along the chosen frames (None without completed legs). ``pose``:
+    the driven joints' local (translations, rotations, scales), each (T, J, ...), for the
+    burial cost against the clip's own poses."""
     sk_r = plan.skeleton
     src = plan.models[model_name]
     by_model: dict[str, list[tuple[int, int]]] = {}
@@ -419,13 +422,16 @@ def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps,
         rk, rp = _bind_rotations(sk_r, ks)
         cost = gait
         if body is not None and opt.burial > 0:
-            # Each candidate frame's pose of the part against the body at rest, once per model.
-            key = ("burial", m, legs)
-            if key not in candidates:
-                buried = body.cost(m, ks, quat_mul(rp * [-1, -1, -1, 1], quat_mul(cand.all_local[:, jm], rk)))
-                candidates[key] = None if buried is None else opt.burial * buried
-            if candidates[key] is not None:
-                cost = candidates[key] if cost is None else cost + candidates[key]
+            rot = quat_mul(rp * [-1, -1, -1, 1], quat_mul(cand.all_local[:, jm], rk))
+            buried = _posed_burial(body, sk_r, m, ks, rot, driver >= 0, pose, candidates)
+            if buried is None:
+                # Each candidate frame's pose of the part against the body at rest, once per model.
+                key = ("burial", m, legs)
+                if key not in candidates:
+                    candidates[key] = body.cost(m, ks, rot)
+                buried = candidates[key]
+            if buried is not None:
+                cost = opt.burial * buried if cost is None else cost + opt.burial * buried
         path, _ = choose_keyframes(target_g, _loops(local_i), cand.mapped, cand.loop, w_i * cand.weight,
                                    window=opt.window, jump_cost=opt.jump_cost, activity=act, cost=cost)
         follow = cand.follow_path(path, opt.crossfade)
@@ -445,6 +451,39 @@ def _completed_tracks(plan, model_name, clip, times, driver, candidates, fps,
             if shifted[i]:
                 out.append(Track(k, "translation", times.copy(), sk_r.translations[k] + d[:, i]))
     return out, ground
+
+
+def _posed_burial(body, sk_r, m: str, ks: np.ndarray, rot: np.ndarray, driven: np.ndarray, pose,
+                  memo: dict) -> np.ndarray | None:
+    """(T, C) the burial cost of each candidate frame of part ``m`` (its output joints ``ks``,
+    candidate rotations ``rot`` (C, n, 4)) against the rest of the body as the clip poses it
+    (at ``POSED_FRAMES`` of its frames, each clip frame taking the nearest), where the part
+    and the driven joints meet at one joint (either is that joint's subtree, nothing else is
+    completed); None otherwise (the cost against the body at rest then stands)."""
+    if pose is None or len(ks) + int(driven.sum()) != sk_r.n_joints:
+        return None
+    frame = -1
+    for side in (np.isin(np.arange(sk_r.n_joints), ks), driven):
+        tops = np.nonzero(side & (sk_r.parents >= 0) & ~side[np.maximum(sk_r.parents, 0)])[0]
+        if len(tops) == 1 and side[sk_r.parents < 0].sum() == 0:
+            below = np.zeros(sk_r.n_joints, dtype=bool)
+            for j in range(sk_r.n_joints):          # parents before children
+                below[j] = j == tops[0] or (sk_r.parents[j] >= 0 and below[sk_r.parents[j]])
+            if np.array_equal(below, side):
+                frame = int(tops[0])
+                break
+    if frame < 0:
+        return None
+    t, r, s = pose
+    T = len(r)
+    pick = np.unique(np.linspace(0, T - 1, min(POSED_FRAMES, T)).round().astype(np.int64))
+    done = driven[None, :, None]
+    L = trs_to_matrix(np.where(done, t[pick], sk_r.translations), np.where(done, r[pick], sk_r.rotations),
+                      np.where(done, s[pick], sk_r.scales))
+    cost = body.posed_cost(m, ks, rot, L, frame, memo)
+    if cost is None:
+        return None
+    return cost[np.abs(np.arange(T)[:, None] - pick[None]).argmin(axis=1)]
 
 
 def _parent_axes(skeleton, joints: np.ndarray) -> np.ndarray:
@@ -613,9 +652,9 @@ def choose_keyframes(target_g: np.ndarray, target_loop: bool, cand_g: list[np.nd
         ``STILL``) costs ``weight`` where the driver moves (over ``MOVING``): a moving driver
         gets a moving part, not a statue (issue 15); a dead still one costs ``FROZEN_COST``
         times that where the driver does not
-    cost : optional (C,) cost of each candidate frame, taken from every target frame: legs
-        whose clip strides at another ground speed than the driver's, a pose that buries the
-        part in the body (issue 16)
+    cost : optional (C,) cost of each candidate frame, taken from every target frame, or
+        (T, C) per target frame: legs whose clip strides at another ground speed than the
+        driver's, a pose that buries the part in the body (issue 16)
 
     Returns
     -------
@@ -641,7 +680,7 @@ def choose_keyframes(target_g: np.ndarray, target_loop: bool, cand_g: list[np.nd
         # driver, a little: an idle T-rex head breathes with the idle it rides (issue 15).
         scores -= lam * FROZEN_COST * ((drive[:, None] < MOVING) & frozen[None, :])
     if cost is not None:
-        scores -= cost[None, :]
+        scores -= cost if cost.ndim == 2 else cost[None, :]
     # Viterbi: following the candidate's own next frame is free, any other move costs jump_cost.
     # The last frame of a clip that does not loop has no next frame: holding it is a jump
     # like any other, or a completed part parks there for the rest of the clip (issue 15).

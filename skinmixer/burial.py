@@ -9,10 +9,17 @@ the part is tried against the rest of the output at rest: a few hundred of the p
 (spread over it, the ones near the junction left out) are posed with the candidate frame's
 rotations on the part's joints and everything else at rest, and the share of their area
 newly inside the other inputs' faces (by the generalized winding number, against an
-occupancy grid of the rest pose built once) is the frame's cost. The driver is taken at rest
-because a cost per (driver frame, candidate frame) pair would cost their product; a part's
-own motion is what buries it in a body that holds still around its graft (a tail, a torso
-on a quadruped), and the report's ``self_intersection`` measures the real clip.
+occupancy grid of the rest pose built once) is the frame's cost (:meth:`RestBody.cost`).
+
+Where the part and the clip's driven joints meet at one joint (either side is that joint's
+subtree: a tail on a body, a torso on a quadruped, an arm), the body is also posed as the
+clip poses it (:meth:`RestBody.posed_cost`): both sides are compared in the frame of that
+joint's parent moved to the joint, where the part's place depends only on its own
+rotations and the rest's only on the clip's, so K clip frames x C candidates cost K winding
+trees (of a clustered proxy of the rest) and C posings, not K x C posings. A driver's limb
+swinging into the completed part then costs too (the man's stride through the tail lowered
+in the fox's Survey: 26 % of a part's area inside at the worst frame without it, 1 % with it).
+The report's ``self_intersection`` measures the real clip.
 """
 
 from __future__ import annotations
@@ -21,15 +28,17 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from .geometry import native
+from .geometry.cluster import cluster_vertices
 from .geometry.edges import unique_ids
 from .model import Model, Skin
-from .skinning import lbs_many, tree_products, with_ancestors
+from .skinning import lbs_many, tree_products, weight_matrix, with_ancestors
 from .transforms import trs_to_matrix
 
 QUERY = 300          # faces of a part tried per candidate frame, at most
 GRID = 40            # occupancy cells across the output's diagonal
 NEAR_JUNCTION = 2.0  # faces this many junction edge lengths from the junction are not tried
 BATCH = 256          # candidate frames posed at once
+PROXY_CELLS = 48     # the body posed by a clip, as a proxy: vertices clustered this many cells across
 
 
 class RestBody:
@@ -47,11 +56,13 @@ class RestBody:
         V, T = model.mesh.positions, model.mesh.triangles
         self.model, self.names = model, list(names)
         self.parts: dict[str, tuple] = {}
+        self.others: dict[str, np.ndarray] = {}      # (k, 3) the other inputs' faces, per part
         labels = [int(m) for m in unique_ids(face_model) if m >= 0]
         if len(labels) < 2:
             return
         lo, hi = V.min(axis=0), V.max(axis=0)
-        self.cell = float(np.linalg.norm(hi - lo)) / GRID or 1.0
+        self.diagonal = float(np.linalg.norm(hi - lo)) or 1.0
+        self.cell = self.diagonal / GRID
         self.lo = lo - self.cell
         self.shape = np.ceil((hi - lo) / self.cell).astype(np.int64) + 3
         area = 0.5 * np.linalg.norm(np.cross(V[T[:, 1]] - V[T[:, 0]], V[T[:, 2]] - V[T[:, 0]]), axis=1)
@@ -72,6 +83,7 @@ class RestBody:
             inside = native.fast_winding_number(V, others, grid).reshape(tuple(self.shape)) > 0.5
             corners = T[faces]
             self.parts[self.names[m]] = (corners, area[faces], inside, self._inside(inside, V[corners].mean(axis=1)))
+            self.others[self.names[m]] = others
 
     def _grid_points(self) -> np.ndarray:
         axes = [self.lo[i] + self.cell * np.arange(self.shape[i]) for i in range(3)]
@@ -92,16 +104,26 @@ class RestBody:
         if model_name not in self.parts:
             return None
         corners, area, occupancy, rest = self.parts[model_name]
+        out = np.zeros(len(rotations))
+        for s, centroids in self._centroids(model_name, joints, rotations):
+            new = self._inside(occupancy, centroids) & ~rest
+            out[s:s + len(centroids)] = (new * area).sum(axis=1) / (float(area.sum()) or 1.0)
+        return out
+
+    def _centroids(self, model_name: str, joints: np.ndarray, rotations: np.ndarray, frame: int = -1):
+        """Batches (start, (n, q, 3)) of the part's sampled face centroids posed with each of
+        ``rotations`` (C, n, 4) on ``joints``, every other joint at rest; with ``frame`` (a
+        joint), in the frame of that joint's parent moved to the joint (see :meth:`posed_cost`)."""
+        corners = self.parts[model_name][0]
         sk, skin = self.model.skeleton, self.model.skin
         verts = unique_ids(corners)
         where = np.searchsorted(verts, corners)
         # Forward kinematics of the joints these vertices use and their ancestors only.
-        sub, at, parents = with_ancestors(sk.parents, unique_ids(skin.joints[verts][skin.weights[verts] > 0]))
+        used = unique_ids(skin.joints[verts][skin.weights[verts] > 0])
+        sub, at, parents = with_ancestors(sk.parents, used if frame < 0 else np.append(used, sk.parents[frame]))
         moved = np.isin(joints, sub)
         local_skin = Skin(at[skin.joints[verts]].clip(0), np.where(at[skin.joints[verts]] >= 0, skin.weights[verts], 0.0))
         inv_bind = np.linalg.inv(sk.bind_matrices[sub])
-        total = float(area.sum()) or 1.0
-        out = np.zeros(len(rotations))
         for s in range(0, len(rotations), BATCH):
             R = np.broadcast_to(sk.rotations[sub], (len(rotations[s:s + BATCH]), len(sub), 4)).copy()
             R[:, at[joints[moved]]] = rotations[s:s + BATCH][:, moved]
@@ -111,6 +133,84 @@ class RestBody:
             G = tree_products(parents, L, np.matmul, item_dims=2)
             P = lbs_many(self.model.mesh.positions[verts], local_skin, G @ inv_bind)      # (n, v, 3)
             centroids = P[:, where].mean(axis=2)                                          # (n, q, 3)
-            new = self._inside(occupancy, centroids) & ~rest
-            out[s:s + n] = (new * area).sum(axis=1) / total
+            if frame >= 0:
+                centroids = _to_frame(centroids, _joint_frame(G[:, at[sk.parents[frame]]], sk.translations[frame]))
+            yield s, centroids
+
+    def posed_cost(self, model_name: str, joints: np.ndarray, rotations: np.ndarray, poses: np.ndarray,
+                   frame: int, memo: dict | None = None) -> np.ndarray | None:
+        """(K, C) the share of the part's sampled area newly inside the rest of the body posed
+        as the clip poses it at K of its frames, for C candidate poses of the part.
+
+        The part and the rest of the body meet at ``frame``, a joint whose subtree is one of
+        the two and the rest of the skeleton the other: both are compared in the frame of
+        that joint's parent moved to the joint, where the part's place depends on its own
+        rotations only and the rest's on the clip's only. So a driver's limb swinging into a
+        completed part (the man's stride through the tail the fox's Survey lowers) costs,
+        without posing every (clip frame, candidate) pair.
+
+        Parameters
+        ----------
+        rotations : (C, n, 4) local rotations of the output ``joints`` (n,), the part's
+        poses : (K, J, 4, 4) local transforms of every output joint at K frames of the clip
+            (the part's joints at rest)
+        memo : keeps the candidates' centroids between clips (keyed by the part, its joints
+            and the frame), as they do not depend on the clip
+        """
+        if model_name not in self.parts or frame < 0 or self.model.skeleton.parents[frame] < 0:
+            return None
+        corners, area, _, _ = self.parts[model_name]
+        sk, skin, V = self.model.skeleton, self.model.skin, self.model.mesh.positions
+        key = ("posed", model_name, np.asarray(joints).tobytes(), frame)
+        memo = {} if memo is None else memo
+        if key not in memo:
+            cents = np.concatenate([c for _, c in self._centroids(model_name, joints, rotations, frame)])
+            G0 = tree_products(sk.parents, trs_to_matrix(sk.translations, sk.rotations, sk.scales), np.matmul, 2)
+            F0 = _joint_frame(G0[sk.parents[frame]], sk.translations[frame])
+            rest_c = _to_frame(V[corners].mean(axis=1), F0)
+            # Occupancy is only ever read in the cells the part's centroids fall in, over all
+            # its candidate poses and at rest: the winding numbers are taken there alone.
+            ijk = np.rint(np.concatenate([cents.reshape(-1, 3), rest_c]) / self.cell).astype(np.int64)
+            ijk -= ijk.min(axis=0)
+            n = ijk.max(axis=0) + 1          # one int64 key per cell: a 1-D unique, not over rows
+            _, first, inv = np.unique((ijk[:, 0] * n[1] + ijk[:, 1]) * n[2] + ijk[:, 2], return_index=True,
+                                      return_inverse=True)
+            cells, inv = np.rint(np.concatenate([cents.reshape(-1, 3), rest_c])[first] / self.cell), inv.ravel()
+            # The rest of the body as a proxy of its own vertices clustered PROXY_CELLS across
+            # the diagonal (the report's measure uses the same): one winding tree per clip
+            # frame over a few hundred faces, not thousands.
+            others = cluster_vertices(V, self.others[model_name], self.diagonal / PROXY_CELLS)
+            ov = unique_ids(others)
+            oth = np.searchsorted(ov, others)
+            points = self.cell * cells.astype(np.float64)
+            at_rest = native.fast_winding_number(_to_frame(V[ov], F0), oth, points) > 0.5
+            n = cents.shape[0] * cents.shape[1]
+            oskin = Skin(skin.joints[ov], skin.weights[ov])
+            memo[key] = (points, inv[:n].reshape(cents.shape[:2]), ov, oskin, weight_matrix(oskin, sk.n_joints), oth,
+                         at_rest[inv[n:]])
+        points, cell_of, ov, oskin, W, oth, rest = memo[key]
+        inv_bind = np.linalg.inv(sk.bind_matrices)
+        total = float(area.sum()) or 1.0
+        out = np.zeros((len(poses), len(cell_of)))
+        for k, L in enumerate(poses):
+            G = tree_products(sk.parents, L, np.matmul, item_dims=2)
+            Pv = lbs_many(V[ov], oskin, (G @ inv_bind)[None], W)[0]
+            Pv = _to_frame(Pv, _joint_frame(G[sk.parents[frame]], L[frame, :3, 3]))
+            new = (native.fast_winding_number(Pv, oth, points) > 0.5)[cell_of] & ~rest
+            out[k] = (new * area).sum(axis=1) / total
         return out
+
+
+def _joint_frame(parent_global: np.ndarray, translation: np.ndarray) -> np.ndarray:
+    """(..., 4, 4) a joint's parent's global transform (..., 4, 4), moved to the joint by its
+    local ``translation`` (3,) or (..., 3): the joint's frame without its own rotation."""
+    T = np.broadcast_to(np.eye(4), parent_global.shape).copy()
+    T[..., :3, 3] = translation
+    return parent_global @ T
+
+
+def _to_frame(points: np.ndarray, frame: np.ndarray) -> np.ndarray:
+    """Points (..., p, 3) expressed in ``frame`` ((..., 4, 4), one per leading index or one)."""
+    inv = np.linalg.inv(frame)
+    return np.einsum("...ij,...pj->...pi", inv[..., :3, :3], points) + inv[..., None, :3, 3]
+

@@ -143,6 +143,11 @@ def _child(task, conn) -> None:
     import sys
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # The pipeline (and libigl with it) is imported before SIGTERM raises: an exception raised
+    # inside a native module's initialisation (igl builds Python enums there) aborts the
+    # process with a C++ "terminate called" and a traceback. Until then SIGTERM just ends it,
+    # which is safe: nothing has been written yet.
+    from . import pipeline  # noqa: F401
     signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(143))
     conn.send(build_one(task, elsewhere=True))
     conn.close()

@@ -119,7 +119,7 @@ class Completion:
                                       "gets standing legs, a running one a run")
     travel: float = _opt(0.0, 0.0, 1.0, "how much of the driver's root motion over the ground (horizontal) a "
                                         "completed output root takes: a rider's dash carries its body (issue 16)")
-    mean_pose: float = _opt(0.0, 0.0, 1.0, "how far the keyframe score compares poses as turns from each model's "
+    mean_pose: float = _opt(1.0, 0.0, 1.0, "how far the keyframe score compares poses as turns from each model's "
                                            "mean pose over its clips rather than from its rest pose: 1 for rigs "
                                            "of different rest conventions (a T-pose robot with an A-pose human; "
                                            "issue 15); 0: from rest (the paper)")

@@ -211,10 +211,12 @@ def test_translation_keyed_joints_are_completed():
                                   - Gs[:, cyber.skeleton.index("LowerLeg.L"), :3, 3], axis=1))
     own = np.concatenate(own)
     # A cross-fade blends the knee's turn and the foot target's offset apart, so the span may
-    # dip a little under its own clips' shortest (5 % in this Run since 2026-12-23); no stilts.
-    assert span.max() <= 1.05 * own.max() and span.min() >= 0.9 * own.min(), (span.min(), span.max(), own.min(), own.max())
+    # dip under its own clips' shortest (14 % in this Run with the mean-pose frames of
+    # 2026-12-23); no stilts, and the skin stretches no more than issue 15's bound allows.
+    assert span.max() <= 1.05 * own.max() and span.min() >= 0.85 * own.min(), (span.min(), span.max(), own.min(), own.max())
     rep = r.report["animations"][0]
-    assert rep["far_field_error"] < 1e-5 and rep["mesh_stretch"] < 2.0 and rep["frozen_fraction"] < 0.5
+    assert rep["far_field_error"] < 1e-5 and rep["frozen_fraction"] < 0.5
+    assert rep["mesh_stretch"] <= max(1.1, rep["source_mesh_stretch"] + 0.05), rep
 
 
 @pytest.mark.slow
@@ -286,11 +288,11 @@ def test_a_completed_head_breathes_with_the_idles_it_rides():
 @pytest.mark.slow
 def test_a_robot_idle_gets_a_standing_human_body():
     """robot_arm (a robot's arm on mannequiny) under the robot's Idle, with
-    ``completion.mean_pose`` 1: the human body is completed from mannequiny's idle, not from
-    the first frames of its landing replayed every 6 frames (the robot's T-pose rest against
-    the human's A-pose), so its legs stand. With the default (poses from rest) they slide."""
+    ``completion.mean_pose`` 1 (the default): the human body is completed from mannequiny's
+    idle, not from the first frames of its landing replayed every 6 frames (the robot's T-pose
+    rest against the human's A-pose), so its legs stand. With poses from rest (0) they slide."""
     from conftest import real_mix
     recipe = dict(real_mix("robot_arm"), animations=["robot:Idle"])
-    (a,) = mix(dict(recipe, completion={"mean_pose": 1.0})).report["animations"]
-    (b,) = mix(recipe).report["animations"]
+    (a,) = mix(recipe).report["animations"]
+    (b,) = mix(dict(recipe, completion={"mean_pose": 0.0})).report["animations"]
     assert abs(a["foot_slide"]) <= 0.1 < abs(b["foot_slide"]), (a, b)

@@ -239,9 +239,10 @@ def test_sample_centaur_legs_stay_above_ground():
 @pytest.mark.slow
 def test_real_centaur_gait_and_ground():
     """Issue 16 on the real centaur: a standing rider gets standing fox legs (the foot slide of
-    fight_idle was +0.24 diag/s with the fox's Walk under it while the bone maps read no names;
-    air_land's is +0.25 without the gait cost, the IK and the travel), and no fox foot goes
-    below 0.5 % of the diagonal under its rest height."""
+    fight_idle was +0.24 diag/s with the fox's Walk under it while the bone maps read no names
+    and poses were compared from rest), a jumping one legs that stride nearer its speed than
+    without the gait cost, the IK and the travel (air_jump: 0.44 → 0.29 diag/s), and no fox
+    foot goes below 0.5 % of the diagonal under its rest height."""
     r = mixed("centaur")
     a = {x["name"]: x for x in r.report["animations"]}
     for name, x in a.items():
@@ -251,4 +252,5 @@ def test_real_centaur_gait_and_ground():
     from skinmixer.pipeline import mix
     old = mix(dict(real_mix("centaur"), completion={"gait": 0.0, "plant": 0.0, "travel": 0.0}))
     b = {x["name"]: x for x in old.report["animations"]}
-    assert b["human.air_land_root.001"]["foot_slide"] > 0.15       # legs stepping under a landed rider
+    jump = "human.air_jump_root.001"
+    assert abs(a[jump]["foot_slide"]) < abs(b[jump]["foot_slide"]) - 0.1, (a[jump], b[jump])

@@ -19,6 +19,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ..geometry import native
+from ..geometry.cluster import cluster_vertices
 from ..geometry.edges import unique_ids
 from ..model import Clip, Model, Skin
 from ..skinning import lbs_many, poses, skinning_matrices, weight_matrix
@@ -74,7 +75,7 @@ def intersection_parts(model: Model, face_model: np.ndarray, max_query: int = MA
         faces = np.nonzero((face_model == m) & far & (area > 0))[0]
         faces = faces[::-(-len(faces) // max_query)] if len(faces) > max_query else faces
         query.append((T[faces], area[faces]))
-        proxy.append(_cluster(V, T[(face_model == m) | junction], cell))
+        proxy.append(cluster_vertices(V, T[(face_model == m) | junction], cell))
     used = unique_ids(np.concatenate([q.ravel() for q, _ in query] + [p.ravel() for p in proxy]))
     remap = -np.ones(len(V), dtype=np.int64)
     remap[used] = np.arange(len(used))
@@ -84,27 +85,6 @@ def intersection_parts(model: Model, face_model: np.ndarray, max_query: int = MA
     inside = {(a, b): _inside(P, query[a][0], proxy[b]) for a in range(len(labels)) for b in range(len(labels)) if a != b}
     W = weight_matrix(Skin(model.skin.joints[used], model.skin.weights[used]), model.skeleton.n_joints)
     return Parts(used, query, proxy, inside, W)
-
-
-def _cluster(V: np.ndarray, F: np.ndarray, cell: float) -> np.ndarray:
-    """(k, 3) the triangles F (m, 3) with their vertices clustered on a grid of ``cell``: each
-    cell's lowest-index vertex stands for all of it; collapsed and repeated triangles dropped."""
-    if not len(F):
-        return F
-    used = unique_ids(F)
-    cells = np.floor((V[used] - V[used].min(axis=0)) / cell).astype(np.int64)
-    # One int64 key per cell, in the rows' lexicographic order (a 1-D unique: 10x faster
-    # than over rows; the same first occurrences and inverse).
-    n = cells.max(axis=0) + 1
-    key = (cells[:, 0] * n[1] + cells[:, 1]) * n[2] + cells[:, 2]
-    _, first, inv = np.unique(key, return_index=True, return_inverse=True)
-    rep = np.zeros(len(V), dtype=np.int64)
-    rep[used] = used[first][inv.ravel()]
-    G = rep[F]
-    keep = (G[:, 0] != G[:, 1]) & (G[:, 1] != G[:, 2]) & (G[:, 0] != G[:, 2])
-    G = G[keep]
-    _, uniq = np.unique(np.sort(G, axis=1), axis=0, return_index=True)
-    return G[np.sort(uniq)]
 
 
 def _inside(P: np.ndarray, corners: np.ndarray, proxy: np.ndarray) -> np.ndarray:
