@@ -170,19 +170,18 @@ class RestBody:
             rest_c = _to_frame(V[corners].mean(axis=1), F0)
             # Occupancy is only ever read in the cells the part's centroids fall in, over all
             # its candidate poses and at rest: the winding numbers are taken there alone.
-            ijk = np.rint(np.concatenate([cents.reshape(-1, 3), rest_c]) / self.cell).astype(np.int64)
-            ijk -= ijk.min(axis=0)
-            n = ijk.max(axis=0) + 1          # one int64 key per cell: a 1-D unique, not over rows
-            _, first, inv = np.unique((ijk[:, 0] * n[1] + ijk[:, 1]) * n[2] + ijk[:, 2], return_index=True,
+            cell = np.rint(np.concatenate([cents.reshape(-1, 3), rest_c]) / self.cell)
+            ijk = cell.astype(np.int64) - cell.min(axis=0).astype(np.int64)
+            span = ijk.max(axis=0) + 1       # one int64 key per cell: a 1-D unique, not over rows
+            _, first, inv = np.unique((ijk[:, 0] * span[1] + ijk[:, 1]) * span[2] + ijk[:, 2], return_index=True,
                                       return_inverse=True)
-            cells, inv = np.rint(np.concatenate([cents.reshape(-1, 3), rest_c])[first] / self.cell), inv.ravel()
+            points, inv = self.cell * cell[first], inv.ravel()
             # The rest of the body as a proxy of its own vertices clustered PROXY_CELLS across
             # the diagonal (the report's measure uses the same): one winding tree per clip
             # frame over a few hundred faces, not thousands.
             others = cluster_vertices(V, self.others[model_name], self.diagonal / PROXY_CELLS)
             ov = unique_ids(others)
             oth = np.searchsorted(ov, others)
-            points = self.cell * cells.astype(np.float64)
             at_rest = native.fast_winding_number(_to_frame(V[ov], F0), oth, points) > 0.5
             n = cents.shape[0] * cents.shape[1]
             oskin = Skin(skin.joints[ov], skin.weights[ov])
