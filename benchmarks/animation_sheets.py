@@ -2,13 +2,14 @@
 mix mixed with the term off and with the defaults, then 8 frames of one clip of each
 rendered side by side, with the clip's figures.
 
-    python benchmarks/animation_sheets.py [--issue 15|16|lift|limbs] [--out docs] [--gif]
+    python benchmarks/animation_sheets.py [--issue 15|16|lift|limbs|burial] [--out docs] [--gif]
 
 ``--issue 15``: the activity term (``completion.activity`` 0 before), OUT/anim_<mix>_*.png;
 ``--issue 16``: the gait and the planted feet (``completion.gait`` and ``plant`` 0 before),
 OUT/anim16_<mix>_*.png, and with ``--gif`` an animated GIF of each clip too; ``--issue lift``:
 the lift over the floor (``completion.lift`` 0 before), OUT/lift_<mix>_*.png; ``--issue limbs``:
-the limb clearance (``completion.limb_clearance`` 0 before), OUT/limbs_<mix>_*.png. Prints a
+the limb clearance (``completion.limb_clearance`` 0 before), OUT/limbs_<mix>_*.png; ``--issue
+burial``: the burial cost (``completion.burial`` 0 before), OUT/burial_<mix>_*.png. Prints a
 Markdown table for docs/animation.md. Needs ../shared/assets (or $SKINMIXER_ASSETS).
 """
 
@@ -40,6 +41,8 @@ ISSUES = {
     "limbs": ([("wolf_taur", "wolf.AnimalArmature|Gallop", 80.0), ("arm_swap", "human.air_land_root.001", 30.0)],
               {"limb_clearance": 0.0},
               ("self_intersection", "limb_clearance_deg", "angular_jitter_ratio", "far_field_error"), "limbs"),
+    "burial": ([("tail", "fox.Survey", 60.0)], {"burial": 0.0},
+               ("self_intersection", "local_jitter_ratio", "angular_jitter_ratio", "activity_ratio"), "burial"),
 }
 
 
