@@ -463,15 +463,15 @@ def _posed_burial(body, sk_r, m: str, ks: np.ndarray, rot: np.ndarray, driven: n
     if pose is None or len(ks) + int(driven.sum()) != sk_r.n_joints:
         return None
     frame = -1
+    par = sk_r.parents
+    inner = par >= 0
     for side in (np.isin(np.arange(sk_r.n_joints), ks), driven):
-        tops = np.nonzero(side & (sk_r.parents >= 0) & ~side[np.maximum(sk_r.parents, 0)])[0]
-        if len(tops) == 1 and side[sk_r.parents < 0].sum() == 0:
-            below = np.zeros(sk_r.n_joints, dtype=bool)
-            for j in range(sk_r.n_joints):          # parents before children
-                below[j] = j == tops[0] or (sk_r.parents[j] >= 0 and below[sk_r.parents[j]])
-            if np.array_equal(below, side):
-                frame = int(tops[0])
-                break
+        on_parent = side[np.maximum(par, 0)] & inner
+        tops = np.nonzero(side & inner & ~on_parent)[0]
+        # One top, no root, and every child of the side in it: the side is that top's subtree.
+        if len(tops) == 1 and not side[~inner].any() and not (on_parent & ~side).any():
+            frame = int(tops[0])
+            break
     if frame < 0:
         return None
     t, r, s = pose
