@@ -80,7 +80,7 @@ class RestBody:
             if not len(faces) or not len(others):
                 continue
             faces = faces[::-(-len(faces) // QUERY)]
-            inside = native.fast_winding_number(V, others, grid).reshape(tuple(self.shape)) > 0.5
+            inside = native.inside(V, others, grid).reshape(tuple(self.shape))
             corners = T[faces]
             self.parts[self.names[m]] = (corners, area[faces], inside, self._inside(inside, V[corners].mean(axis=1)))
             self.others[self.names[m]] = others
@@ -182,7 +182,7 @@ class RestBody:
             others = cluster_vertices(V, self.others[model_name], self.diagonal / PROXY_CELLS)
             ov = unique_ids(others)
             oth = np.searchsorted(ov, others)
-            at_rest = native.fast_winding_number(_to_frame(V[ov], F0), oth, points) > 0.5
+            at_rest = native.inside(_to_frame(V[ov], F0), oth, points)
             n = cents.shape[0] * cents.shape[1]
             oskin = Skin(skin.joints[ov], skin.weights[ov])
             memo[key] = (points, inv[:n].reshape(cents.shape[:2]), ov, oskin, weight_matrix(oskin, sk.n_joints), oth,
@@ -195,7 +195,7 @@ class RestBody:
             G = tree_products(sk.parents, L, np.matmul, item_dims=2)
             Pv = lbs_many(V[ov], oskin, (G @ inv_bind)[None], W)[0]
             Pv = _to_frame(Pv, _joint_frame(G[sk.parents[frame]], L[frame, :3, 3]))
-            new = (native.fast_winding_number(Pv, oth, points) > 0.5)[cell_of] & ~rest
+            new = native.inside(Pv, oth, points)[cell_of] & ~rest
             out[k] = (new * area).sum(axis=1) / total
         return out
 

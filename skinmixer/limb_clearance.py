@@ -233,7 +233,7 @@ def _inside(P: np.ndarray, parts: Parts, old=None):
                 proxies[(b, t)] = old[2][(b, t)]
             elif len(proxy):
                 used = P[t][verts]
-                proxies[(b, t)] = (used.min(axis=0), used.max(axis=0), native.winding_tree(P[t], proxy))
+                proxies[(b, t)] = (used.min(axis=0), used.max(axis=0), _lazy_winding(P[t], proxy))
                 if moved is not None:
                     # Only points the moving triangles swept over change sides (near enough:
                     # what the clip ends with is measured afresh).
@@ -259,6 +259,20 @@ def _inside(P: np.ndarray, parts: Parts, old=None):
                 m[t, ask] = _within(proxies[(b, t)], P[t][corners[ask]].mean(axis=1)) & ~rest[ask]
         masks[(a, b)] = m
     return masks, proxies
+
+
+def _lazy_winding(V: np.ndarray, F: np.ndarray):
+    """:func:`~.geometry.native.winding_tree` of V (n, 3), F (k, 3), built at its first
+    query: most posed proxies are never asked (no tested face comes near their box), and
+    the build costs more than the queries (0.5-1.3 ms for a few hundred triangles)."""
+    tree = None
+
+    def query(Q: np.ndarray) -> np.ndarray:
+        nonlocal tree
+        if tree is None:
+            tree = native.winding_tree(V, F)
+        return tree(Q)
+    return query
 
 
 def _within(proxy, X: np.ndarray) -> np.ndarray:

@@ -75,6 +75,26 @@ def fast_winding_number(V, F, Q):
     return igl.fast_winding_number(V, _faces(n, F, len(V)), _points(n, "the query points", Q))
 
 
+def inside(V, F, Q) -> np.ndarray:
+    """(n,) bool: points Q (n, 3) inside the mesh V (m, 3), F (k, 3), winding number > 1/2
+    (:func:`fast_winding_number`). Points outside the box of the faces' corners are outside
+    without asking: a closed surface's winding number is 0 there (and an open one's below
+    1/2 where it does not overlap itself), and the box of a posed part is often a small
+    share of the points tested against it (one fortieth in the burial cost)."""
+    n = "fast_winding_number"
+    V = _points(n, "the mesh", V)
+    F = _faces(n, F, len(V))
+    Q = _points(n, "the query points", Q)
+    out = np.zeros(len(Q), dtype=bool)
+    if not len(F) or not len(Q):
+        return out
+    corners = V[F.ravel()]
+    near = np.nonzero(((Q >= corners.min(axis=0)) & (Q <= corners.max(axis=0))).all(axis=1))[0]
+    if len(near):
+        out[near] = igl.fast_winding_number(V, F, np.ascontiguousarray(Q[near])) > 0.5
+    return out
+
+
 def signed_distance(Q, V, F, *args, **kwargs):
     """igl.signed_distance(Q (n, 3), V (m, 3), F (k, 3), sign type, lower_bound=, upper_bound=)
     -> S, I, C, N (bounds finite where given)."""

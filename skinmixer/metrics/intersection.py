@@ -91,7 +91,7 @@ def _inside(P: np.ndarray, corners: np.ndarray, proxy: np.ndarray) -> np.ndarray
     """(q,) bool: the centroids of the faces ``corners`` (q, 3) inside the proxy (winding > 1/2)."""
     if not len(corners) or not len(proxy):
         return np.zeros(len(corners), dtype=bool)
-    return native.fast_winding_number(P, proxy, P[corners].mean(axis=1)) > 0.5
+    return native.inside(P, proxy, P[corners].mean(axis=1))
 
 
 def frame_shares(model: Model, clip: Clip, parts: Parts, times: np.ndarray, G: np.ndarray | None = None) -> np.ndarray:
