@@ -191,11 +191,11 @@ class RestBody:
         inv_bind = np.linalg.inv(sk.bind_matrices)
         total = float(area.sum()) or 1.0
         out = np.zeros((len(poses), len(cell_of)))
-        for k, L in enumerate(poses):
-            G = tree_products(sk.parents, L, np.matmul, item_dims=2)
-            Pv = lbs_many(V[ov], oskin, (G @ inv_bind)[None], W)[0]
-            Pv = _to_frame(Pv, _joint_frame(G[sk.parents[frame]], L[frame, :3, 3]))
-            new = native.inside(Pv, oth, points)[cell_of] & ~rest
+        G = tree_products(sk.parents, poses, np.matmul, item_dims=2)                       # (K, J, 4, 4)
+        Pv = _to_frame(lbs_many(V[ov], oskin, G @ inv_bind, W),
+                       _joint_frame(G[:, sk.parents[frame]], poses[:, frame, :3, 3]))      # (K, v, 3)
+        for k in range(len(poses)):
+            new = native.inside(Pv[k], oth, points)[cell_of] & ~rest
             out[k] = (new * area).sum(axis=1) / total
         return out
 

@@ -226,37 +226,45 @@ def _inside(P: np.ndarray, parts: Parts, old=None):
     T = len(P)
     proxies, masks, swept = {}, {}, {}
     for b, proxy in enumerate(parts.proxy):
+        if not len(proxy):
+            continue
         verts = unique_ids(proxy)
+        used = P[:, verts]                                               # (T, v, 3)
+        lo, hi = used.min(axis=1), used.max(axis=1)
+        moved = None if old is None else (used != old[0][:, verts]).any(axis=2)
         for t in range(T):
-            moved = None if old is None else (P[t][verts] != old[0][t][verts]).any(axis=1)
-            if moved is not None and not moved.any():
+            if moved is not None and not moved[t].any():
                 proxies[(b, t)] = old[2][(b, t)]
-            elif len(proxy):
-                used = P[t][verts]
-                proxies[(b, t)] = (used.min(axis=0), used.max(axis=0), _lazy_winding(P[t], proxy))
-                if moved is not None:
-                    # Only points the moving triangles swept over change sides (near enough:
-                    # what the clip ends with is measured afresh).
-                    hit = np.zeros(len(P[t]), dtype=bool)
-                    hit[verts[moved]] = True
-                    touched = unique_ids(proxy[hit[proxy].any(axis=1)])
-                    both = np.concatenate([P[t][touched], old[0][t][touched]])
-                    swept[(b, t)] = (both.min(axis=0), both.max(axis=0))
+                continue
+            proxies[(b, t)] = (lo[t], hi[t], _lazy_winding(P[t], proxy))
+            if moved is not None:
+                # Only points the moving triangles swept over change sides (near enough:
+                # what the clip ends with is measured afresh).
+                hit = np.zeros(len(P[t]), dtype=bool)
+                hit[verts[moved[t]]] = True
+                touched = unique_ids(proxy[hit[proxy].any(axis=1)])
+                both = np.concatenate([P[t][touched], old[0][t][touched]])
+                swept[(b, t)] = (both.min(axis=0), both.max(axis=0))
+    centroids = {}
     for (a, b), rest in parts.inside.items():
         corners = parts.query[a][0]
         m = old[1][(a, b)].copy() if old is not None else np.zeros((T, len(corners)), dtype=bool)
         if len(corners) and len(parts.proxy[b]):
+            if a not in centroids:
+                X = P[:, corners]                                        # (T, q, 3, 3)
+                changed = None if old is None else (X != old[0][:, corners]).any(axis=(2, 3))
+                centroids[a] = (X.mean(axis=2), changed)
+            C, changed = centroids[a]
             for t in range(T):
                 ask = slice(None)
                 if old is not None:
-                    ask = (P[t][corners] != old[0][t][corners]).any(axis=(1, 2))
+                    ask = changed[t]
                     if (b, t) in swept:
                         lo, hi = swept[(b, t)]
-                        C = P[t][corners].mean(axis=1)
-                        ask |= ((C >= lo) & (C <= hi)).all(axis=1)
+                        ask = ask | ((C[t] >= lo) & (C[t] <= hi)).all(axis=1)
                     if not ask.any():
                         continue
-                m[t, ask] = _within(proxies[(b, t)], P[t][corners[ask]].mean(axis=1)) & ~rest[ask]
+                m[t, ask] = _within(proxies[(b, t)], C[t][ask]) & ~rest[ask]
         masks[(a, b)] = m
     return masks, proxies
 
