@@ -12,14 +12,18 @@ from ..skinning import global_transforms, local_poses, poses, weight_matrix
 from ..transforms import invert_affine, quat_conj, quat_mul
 
 
-def part_tops(parents: np.ndarray, driven: np.ndarray) -> np.ndarray:
+def part_tops(parents: np.ndarray, driven: np.ndarray, owner=None) -> np.ndarray:
     """(K,) the top of each driven joint's part: the highest ancestor reached through driven
-    joints only (the fused joint, or the root); -1 for joints not driven."""
+    joints only (the fused joint, or the root); -1 for joints not driven. With ``owner`` (K,)
+    (each joint's model), through joints of the same model only: in a mix of three models
+    a completed part of two (the fox body and the human torso under the cesium man's arm)
+    has one top per model, each a joint its source model has too."""
     top = -np.ones(len(parents), dtype=np.int64)
     for k in range(len(parents)):            # parents precede their children
         if driven[k]:
             p = parents[k]
-            top[k] = top[p] if p >= 0 and driven[p] else k
+            same = p >= 0 and driven[p] and (owner is None or owner[p] == owner[k])
+            top[k] = top[p] if same else k
     return top
 
 
@@ -314,7 +318,7 @@ def part_motion(plan, model: Model, clip: Clip, driven: np.ndarray, diagonal: fl
     out = {"local_jitter_ratio": 1.0, "angular_jitter_ratio": 1.0, "activity_ratio": 1.0, "driver_activity": 1.0}
     if not len(completed) or not clip.tracks:
         return out
-    tops = part_tops(model.skeleton.parents, ~driven)[completed]
+    tops = part_tops(model.skeleton.parents, ~driven, plan.drivers)[completed]
     times = clip.tracks[0].times
     o = _motion(model.skeleton, clip, times, completed, tops, posed)
     s = _source_motion(plan, completed, tops, cache)

@@ -15,6 +15,21 @@ def test_part_tops_climb_through_driven_joints_only():
     parents = np.array([-1, 0, 1, 2, 1, 4])
     driven = np.array([True, True, False, True, True, True])
     assert part_tops(parents, driven).tolist() == [0, 0, -1, 3, 0, 0]
+    # With owners, a part of two models has a top in each: joints 4-5 are another model's.
+    owner = ["fox", "fox", "man", "fox", "human", "human"]
+    assert part_tops(parents, driven, owner).tolist() == [0, 0, -1, 3, 4, 4]
+
+
+@pytest.mark.slow
+def test_a_part_of_two_models_is_measured_in_each_models_frame():
+    """The composite (fox body, human torso, cesium man's arm): in the man's clip0 the
+    completed part is the fox and the human together. Measured from the fox's root, the
+    human's joints had no top in their own model and read still in the source (their
+    own frame), so local_jitter_ratio was 15.5 for a walk that is no jerkier than its
+    sources; each model's joints are now measured from their own top (1.1)."""
+    from conftest import mixed
+    a = next(a for a in mixed("composite").report["animations"] if a["name"] == "man.clip0")
+    assert a["local_jitter_ratio"] <= 2 and a["angular_jitter_ratio"] <= 2, a
 
 
 @pytest.fixture(scope="module")
