@@ -55,6 +55,20 @@ def test_game_mix_seam_has_no_outline(name):
 
 
 @slow
+def test_a_part_resting_on_the_body_away_from_the_graft_keeps_its_faces():
+    """The T-rex head on the cyberpunk (issue 14): placed against the coat's tall collar,
+    the skull touched the body's kept side, and every face within 3 h of it went to the
+    junction, the skull remeshed into a blob (33 of the head's 256 vertices kept). Only
+    faces near a presence = 1/2 line stop short of the other part now; the skull away
+    from the neck is the input's (118 kept, its eyes and teeth with them)."""
+    r = mixed_still("trex_head")
+    lost = next((w for w in r.report["warnings"] if w["code"] == "part_mostly_lost" and w["model"] == "rex"), None)
+    kept = lost["kept"] if lost else None
+    assert kept is None or kept >= 100, lost
+    assert r.report["mesh"]["junction_faces"] < 180
+
+
+@slow
 def test_game_mixes_write_valid_glb(tmp_path):
     paths = []
     for name in ("mermaid", "beetle_tail", "game_arm_swap"):

@@ -20,7 +20,7 @@ from .cut import cut_isosurface
 from .field import Samples, blend, grid, model_fields, relations, sample
 from .junction import remesh_junction, split_seam
 from .presence import fusion_region, fuzzy_faces, model_presence, presence_base
-from .preserve import preserved_faces
+from .preserve import half_lines, preserved_faces
 from .preview import preview
 from .stitch import cut_loops, keep_reaching, open_lone_loops, stitch
 from .surface import Surface
@@ -65,7 +65,8 @@ def fuse(plan, progress=None, params: FusionParams | None = None) -> Surface:
         h = h_grid
     delta = blend(sample(fields, pts, band=params.band * h, dims=dims), union, params.reach * h, linked)
     lap("field")
-    keep = [preserved_faces(i, models, pres, fields, union, linked, region, h, params) for i in range(len(models))]
+    lines = np.concatenate([half_lines(m, p) for m, p in zip(models, pres)])
+    keep = [preserved_faces(i, models, pres, fields, union, linked, region, h, params, lines) for i in range(len(models))]
     lap("faces")
     MV, MF, SV, SF = cut_isosurface(delta, pts, dims, models, [k & (p.decided < 0) for k, p in zip(keep, pres)],
                                     h, params)

@@ -19,18 +19,24 @@ from .presence import ModelPresence, open_close
 
 
 def preserved_faces(mi: int, models: list[Model], pres: list[ModelPresence], fields: list[ModelField],
-                    union: np.ndarray, linked: np.ndarray, region, h: float, params: FusionParams) -> np.ndarray:
+                    union: np.ndarray, linked: np.ndarray, region, h: float, params: FusionParams,
+                    lines: np.ndarray | None = None) -> np.ndarray:
     """(F,) bool faces of model ``models[mi]`` kept verbatim.
 
     Besides presence and agreement with the blended surface, a face within ``meet`` h of
     the kept side of a model it is joined to is left to the junction: where two kept parts
     meet (a tail's base on a back), both must stop short of the crease, or the trimmed
-    isosurface has nothing left between them to join.
+    isosurface has nothing left between them to join. Only near the graft, though: a face
+    farther than ``meet`` + ``keep_near`` h from every model's presence = 1/2 line
+    (``lines``) stays, touching or not (a T-rex skull resting against a coat's collar
+    was all junction, its ears and eyes remeshed away; issue 14).
 
     Parameters
     ----------
     pres : every model's presence; fields : every model's field; union, linked : (M, M)
         bool model relations (see :func:`.field.relations`); region : (lo, hi) fusion box
+    lines : (k, 3) points of every model's presence = 1/2 line (:func:`half_lines`); None:
+        the meet test holds everywhere
     """
     m, p = models[mi], pres[mi]
     fp = p.face_presence()
@@ -49,14 +55,37 @@ def preserved_faces(mi: int, models: list[Model], pres: list[ModelPresence], fie
         d = np.abs(blend(sample(fields, q), union, params.reach * h, linked)).reshape(7, -1).max(axis=0)
         ok[idx] = d <= params.agree * h
         near[idx] = d <= params.near * h
-        corners = V[tri[idx]].reshape(-1, 3)
+        graft = np.ones(len(idx), dtype=bool)
+        if lines is not None:
+            from scipy.spatial import cKDTree
+            r = (params.meet + params.keep_near) * h
+            d, _ = cKDTree(lines).query(V[tri[idx]].reshape(-1, 3), distance_upper_bound=r) if len(lines) else \
+                (np.full(3 * len(idx), np.inf), None)
+            graft = np.isfinite(d).reshape(-1, 3).any(axis=1)
+        corners = V[tri[idx[graft]]].reshape(-1, 3)
         for j in np.nonzero(linked[mi])[0]:
             other = _kept_side(pres[j])
-            if len(other):
+            if len(other) and len(corners):
                 d2, _, _ = native.point_mesh_squared_distance(corners, models[j].mesh.positions, other)
-                ok[idx] &= (d2.reshape(-1, 3) > (params.meet * h) ** 2).all(axis=1)
+                ok[idx[graft]] &= (d2.reshape(-1, 3) > (params.meet * h) ** 2).all(axis=1)
     sel = open_close(ok, p.tris, len(p.canon), near) & cand
     return drop_stubs(sel, p, params.stub) | whole
+
+
+def half_lines(model: Model, p: ModelPresence) -> np.ndarray:
+    """(k, 3) where the presence of the blended faces crosses 1/2: the points on their edges
+    (linearly interpolated) and the vertices at exactly 1/2."""
+    from ..geometry.edges import face_edges, unique_pairs
+    tris = p.tris[p.decided < 0]
+    if not len(tris):
+        return np.zeros((0, 3))
+    V, q = model.mesh.positions, p.presence - 0.5
+    e = unique_pairs(face_edges(tris, sort=True))
+    a, b = q[e[:, 0]], q[e[:, 1]]
+    cross = a * b < 0
+    t = (a[cross] / (a[cross] - b[cross]))[:, None]
+    on = np.unique(tris[q[tris] == 0])
+    return np.vstack([V[e[cross, 0]] + t * (V[e[cross, 1]] - V[e[cross, 0]]), V[on]])
 
 
 def _kept_side(p: ModelPresence) -> np.ndarray:
