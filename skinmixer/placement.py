@@ -42,6 +42,12 @@ def apart_grafts(plan, surf: Surface) -> list[tuple[int, Contact]]:
             continue
         mine = [pts for mi, pts in surf.cut_loops if mi == d]
         if not mine:
+            # A rigid part (pieces kept whole: a robot's arm) has no cut loop: its nearest
+            # point goes onto its target's body, half a voxel deep.
+            move = _nearest_move(surf, body, (surf.face_model == d) & (body == bd), body == bt, h)
+            if move is not None:
+                out.append((a.index, Contact(a.source.model, a.target.model, float(np.linalg.norm(move)) - 0.5 * h,
+                                             move, h / plan.recipe.fusion.voxel_factor)))
             continue
         theirs = [pts for mi, pts in surf.cut_loops if mi == t]
         best = None
@@ -60,3 +66,17 @@ def apart_grafts(plan, surf: Surface) -> list[tuple[int, Contact]]:
         if gap > 0:
             out.append((a.index, Contact(a.source.model, a.target.model, gap, best, h / plan.recipe.fusion.voxel_factor)))
     return out
+
+
+def _nearest_move(surf: Surface, body: np.ndarray, part: np.ndarray, target: np.ndarray, h: float) -> np.ndarray | None:
+    """(3,) the move that puts the vertex of the ``part`` (F,) bool faces nearest the
+    ``target`` faces onto them and ``h`` / 2 deeper, or None where either is empty."""
+    if not part.any() or not target.any():
+        return None
+    V = surf.positions
+    P = V[np.unique(surf.triangles[part])]
+    d2, _, C = native.point_mesh_squared_distance(P, V, surf.triangles[target])
+    k = int(np.argmin(d2))
+    step = C[k] - P[k]
+    gap = float(np.sqrt(d2[k]))
+    return step * (gap + 0.5 * h) / gap if gap > 0 else None

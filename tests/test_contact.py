@@ -142,3 +142,18 @@ def test_wings_sunk_in_a_chest_are_not_floating():
     r = mix(rec)
     assert r.report["mesh"]["bodies"] == 1, r.report["mesh"]
     assert "floating_body" not in [w["code"] for w in r.report["warnings"]]
+
+
+@pytest.mark.slow
+def test_a_rigid_part_left_apart_by_the_fusion_is_moved_onto_its_target():
+    """robot_expressive's arm on cesium_man (its pieces kept whole, so no cut loop): the
+    contact before the fusion saw the arm within two edge lengths of the shoulder, but the
+    shoulder's junction ends 1.6 voxels short of it, and the arm floated (``floating_body``,
+    380 faces). The fused surface's check now moves a part with no cut loop by its nearest
+    point onto its target's body and says so."""
+    from conftest import mixed_still
+    r = mixed_still("robot_arm_on_cesium")
+    codes = [w["code"] for w in r.report["warnings"]]
+    assert r.report["mesh"]["bodies"] == 1 and "floating_body" not in codes, r.report["mesh"]
+    w = next(w for w in r.report["warnings"] if w["code"] == "auto_contact")
+    assert w["model"] == "robot" and 0 < w["gap"] < np.linalg.norm(w["translation"])
