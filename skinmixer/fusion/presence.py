@@ -23,6 +23,9 @@ from ..model import Model
 from ..options import FusionParams
 
 
+MIN_REGION = 3      # faces snapped to the other side's presence that make a piece span the cut
+
+
 @dataclass
 class ModelPresence:
     """Per-model presence data, on the welded mesh.
@@ -126,11 +129,17 @@ def model_presence(model: Model, geometry: np.ndarray, region: tuple[np.ndarray,
     decided = -np.ones(len(tris), dtype=np.int64)
     sizes = np.bincount(comp) if len(comp) else np.zeros(0, dtype=np.int64)
     pos = model.mesh.positions
+    fp = p[tris]
     for c in range(len(sizes)):
         faces = comp == c
         pv = p[unique_ids(tris[faces])]
         if pv.var() >= params.secondary_variance:
             continue                      # spans the cut: blended
+        # A region of the other side, snapped whole to it, is a part, not weight noise: an
+        # alpaca's tail (36 of its 4,000 vertices at presence 1) varies less than a prop's
+        # weights, and was dropped whole with the body it grows from.
+        if int((fp[faces] == (1.0 if pv.mean() < 0.5 else 0.0)).all(axis=1).sum()) >= MIN_REGION:
+            continue
         if pv.mean() < 0.5:
             decided[faces] = 0            # a removed piece goes whole
         elif sizes[c] < sizes.max() or region is None or not _touches(pos[model.mesh.triangles[faces]].reshape(-1, 3),

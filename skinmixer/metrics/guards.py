@@ -138,9 +138,12 @@ def _lost(plan, surf, model: Model, fm: np.ndarray, fs: np.ndarray) -> list[dict
         expected = len(unique_ids(canon[m.skin.weight_on(plan.geometry[n]) >= 0.5]))
         kept = len(unique_ids(canon[m.mesh.triangles[fs[fm == mi]]]))
         if expected and kept < LOST_FRACTION * expected:
-            out.append(_warn("part_mostly_lost", f"{n} keeps {kept} of the {expected} vertices its kept joints "
-                             "weigh: most of the part was blended away (check the graft joints)",
-                             model=n, kept=kept, expected=expected))
+            what = (f"{n} keeps none of the {expected} vertices its kept joints weigh: the part is gone (placed "
+                    "inside the other model's body, thinner than the voxel, or blended away; check the graft "
+                    "joints, its scale, or move it with an \"offset\")") if not kept else \
+                (f"{n} keeps {kept} of the {expected} vertices its kept joints weigh: most of the part was "
+                 "blended away (check the graft joints)")
+            out.append(_warn("part_mostly_lost", what, model=n, kept=kept, expected=expected))
     return out
 
 

@@ -92,3 +92,24 @@ def test_model_presence_narrows_only_blended_pieces():
     fuzzy = lambda p: int(((p.presence > 0) & (p.presence < 1)).sum())   # noqa: E731
     assert 0 < fuzzy(narrow) <= fuzzy(wide)
     assert np.array_equal(wide.presence >= 0.5, narrow.presence >= 0.5)
+
+
+def test_a_small_region_snapped_to_the_kept_side_is_blended_not_dropped():
+    """An alpaca's tail is 36 of its 4,000 vertices: the one-piece mesh's presence varies
+    less than a prop's weight noise (``secondary_variance``), and the piece went whole with
+    the body it grows from, the tail with it. Faces snapped to the other side's presence
+    make it span the cut; a stray vertex does not."""
+    from types import SimpleNamespace
+    V, F = quad_grid(20)
+
+    def piece(kept):
+        w = np.zeros(len(V))
+        w[kept] = 1.0
+        return SimpleNamespace(mesh=SimpleNamespace(positions=V.astype(float), triangles=F),
+                               skin=SimpleNamespace(weight_on=lambda geometry: w))
+    tail = np.nonzero((V[:, 0] <= 2) & (V[:, 1] <= 2))[0]          # 9 vertices, 8 faces at 1
+    p = model_presence(piece(tail), None)
+    assert p.presence.var() < FusionParams().secondary_variance
+    assert (p.decided == -1).all()
+    stray = model_presence(piece(tail[:1]), None)                    # one corner vertex: noise
+    assert (stray.decided == 0).all()

@@ -194,3 +194,17 @@ def test_a_scale_mismatch_of_a_unit_factor_names_the_units():
     w = next(w for w in mix(rec, preview=True).report["warnings"] if w["code"] == "scale_mismatch")
     assert abs(w["height_ratio"] - 100) < 1e-3 and "(centimetres against metres?)" in w["message"]
     assert "--scale dog=" in w["message"] and abs(w["suggested_scale"] * 100 - k) < 1e-6 * k
+
+
+@pytest.mark.slow
+def test_a_part_lost_whole_is_said_so():
+    """The alpaca's tail on the platformer's hips, the alpaca sized to the platformer: a stub
+    half inside the hips, none of it kept. The warning says the part is gone, not that
+    "most" of it was blended away."""
+    asset("quaternius/Alpaca")
+    asset("quaternius/platformer_Character")
+    r = mix({"models": {"h": {"path": str(ASSETS / "quaternius/platformer_Character.glb")},
+                        "a": {"path": str(ASSETS / "quaternius/Alpaca.glb"), "scale": "auto"}},
+             "actions": [{"op": "attach", "target": "h:Hips", "source": "a:Tail1"}], "animations": "none"})
+    w = next(w for w in r.report["warnings"] if w["code"] == "part_mostly_lost")
+    assert w["model"] == "a" and w["kept"] == 0 and "gone" in w["message"] and "offset" in w["message"]
