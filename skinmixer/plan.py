@@ -239,8 +239,50 @@ def survival(rec: Recipe, models: dict[str, Model]) -> tuple[dict, dict]:
                 outside = np.ones(J, dtype=bool)
                 outside[sub] = False
                 k[outside] = g[outside] = False
+        if any(a.op == "remove" and a.target.model == m for a in rec.actions):
+            g &= ~_orphans(model, ~g)
         kept[m], geom[m] = k, g & k
     return kept, geom
+
+
+def _orphans(model: Model, gone: np.ndarray) -> np.ndarray:
+    """(J,) joints a remove takes with the limb though they are not in its subtree: the
+    mesh region each dominates borders, along its edges, more on the ``gone`` (J,) joints'
+    regions than on the rest (and they are no ancestor of a removed joint). Game rigs hang
+    feet off the root as IK targets: removing a spider's or a rat's leg left its foot
+    floating, with a junction closing it. Taken again until none is added (a toe under
+    the foot)."""
+    from .geometry.edges import face_edges, weld_by_position
+    T = model.mesh.triangles
+    V = len(model.mesh.positions)
+    out = np.zeros(len(gone), dtype=bool)
+    if not len(T) or not gone.any():
+        return out
+    canon = weld_by_position(model.mesh.positions)
+    w = model.skin.weights.copy()
+    dominant = model.skin.joints[np.arange(V), np.argmax(w, axis=1)]
+    e = canon[face_edges(T)]
+    e = e[e[:, 0] != e[:, 1]]
+    a, b = dominant[e[:, 0]], dominant[e[:, 1]]
+    cross = a != b
+    a, b = a[cross], b[cross]
+    par = model.skeleton.parents
+    above = np.zeros(len(gone), dtype=bool)           # ancestors of the removed joints
+    for j in np.nonzero(gone)[0]:
+        p = par[j]
+        while p >= 0 and not above[p]:
+            above[p] = True
+            p = par[p]
+    taken = gone.copy()
+    while True:
+        border_gone = np.bincount(a, weights=taken[b].astype(float), minlength=len(gone))
+        border = np.bincount(a, minlength=len(gone))
+        new = (border > 0) & (2 * border_gone > border) & ~taken & ~above
+        if not new.any():
+            break
+        taken |= new
+        out |= new
+    return out
 
 
 def _output_skeleton(rec: Recipe, models: dict[str, Model], kept: dict, order: list[str]):

@@ -238,3 +238,35 @@ def test_sides_keep_a_sided_joint_off_the_centre():
     paper, _ = bone_map(donor, out, start, BoneMapOptions(method="paper"))
     assert out.names[plain[1]] == "Body" and np.array_equal(paper, plain)
     assert [out.names[t] for t in sided[1:]] == ["UpperLeg.L", "LowerLeg.L", "Foot.L"]
+
+
+def test_a_remove_takes_the_foot_hung_off_the_root_with_its_leg():
+    """Game rigs hang feet off the root as IK targets: removing a leg left its foot (a
+    spider's foot tip, a rat's paw) floating, with a junction closing it. A joint whose mesh
+    region borders more on the removed joints' than on the rest goes with them; the body
+    the leg hangs from (an ancestor) stays."""
+    from types import SimpleNamespace
+    from shapes import quad_grid
+    from skinmixer.plan import _orphans
+    V, F = quad_grid(6)                              # a strip: body x < 2, leg 2-4, foot x >= 5
+    x = V[:, 0]
+    dom = np.where(x < 2, 0, np.where(x < 5, 1, 2))
+    m = SimpleNamespace(mesh=SimpleNamespace(positions=V.astype(float), triangles=F),
+                        skin=SimpleNamespace(joints=np.stack([dom, dom], axis=1), weights=np.tile([1.0, 0.0], (len(V), 1))),
+                        skeleton=SimpleNamespace(parents=np.array([-1, 0, 0])))
+    assert _orphans(m, np.array([False, True, False])).tolist() == [False, False, True]
+    assert not _orphans(m, np.array([False, False, False])).any()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("asset_name,leg", [("quaternius/Spider", "FrontLeg.L"), ("quaternius/Rat", "FrontUpLeg.L")])
+def test_removing_a_game_leg_leaves_no_foot_behind(asset_name, leg):
+    from skinmixer.pipeline import mix
+    asset(asset_name)
+    r = mix({"models": {"a": {"path": str(ASSETS / f"{asset_name}.glb")}}, "actions": [{"op": "remove", "target": f"a:{leg}"}],
+             "animations": "none"})
+    m = r.report["mesh"]
+    assert m["bodies"] == 1 and m["open_seam_edges"] == 0, m
+    assert "floating_body" not in [w["code"] for w in r.report["warnings"]]
+    foot = r.plan.models["a"].skeleton.index(leg.replace("UpLeg", "Foot").replace("Leg", "Foot"))
+    assert not r.plan.geometry["a"][foot]
