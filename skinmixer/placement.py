@@ -44,7 +44,7 @@ def apart_grafts(plan, surf: Surface) -> list[tuple[int, Contact]]:
         if not mine:
             # A rigid part (pieces kept whole: a robot's arm) has no cut loop: its nearest
             # point goes onto its target's body, half a voxel deep.
-            move = _nearest_move(surf, body, (surf.face_model == d) & (body == bd), body == bt, h)
+            move = _nearest_move(surf, (surf.face_model == d) & (body == bd), body == bt, h)
             if move is not None:
                 out.append((a.index, Contact(a.source.model, a.target.model, float(np.linalg.norm(move)) - 0.5 * h,
                                              move, h / plan.recipe.fusion.voxel_factor)))
@@ -68,7 +68,7 @@ def apart_grafts(plan, surf: Surface) -> list[tuple[int, Contact]]:
     return out
 
 
-def _nearest_move(surf: Surface, body: np.ndarray, part: np.ndarray, target: np.ndarray, h: float) -> np.ndarray | None:
+def _nearest_move(surf: Surface, part: np.ndarray, target: np.ndarray, h: float) -> np.ndarray | None:
     """(3,) the move that puts the vertex of the ``part`` (F,) bool faces nearest the
     ``target`` faces onto them and ``h`` / 2 deeper, or None where either is empty."""
     if not part.any() or not target.any():

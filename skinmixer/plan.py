@@ -239,8 +239,12 @@ def survival(rec: Recipe, models: dict[str, Model]) -> tuple[dict, dict]:
                 outside = np.ones(J, dtype=bool)
                 outside[sub] = False
                 k[outside] = g[outside] = False
-        if any(a.op == "remove" and a.target.model == m for a in rec.actions):
-            g &= ~_orphans(model, ~g)
+        removed = np.zeros(J, dtype=bool)
+        for a in rec.actions:
+            if a.op == "remove" and a.target.model == m:
+                removed[_subtree(kids, sk.index(a.target.joint))] = True
+        if removed.any():
+            g &= ~_orphans(model, removed)
         kept[m], geom[m] = k, g & k
     return kept, geom
 
@@ -259,8 +263,7 @@ def _orphans(model: Model, gone: np.ndarray) -> np.ndarray:
     if not len(T) or not gone.any():
         return out
     canon = weld_by_position(model.mesh.positions)
-    w = model.skin.weights.copy()
-    dominant = model.skin.joints[np.arange(V), np.argmax(w, axis=1)]
+    dominant = model.skin.joints[np.arange(V), np.argmax(model.skin.weights, axis=1)]
     e = canon[face_edges(T)]
     e = e[e[:, 0] != e[:, 1]]
     a, b = dominant[e[:, 0]], dominant[e[:, 1]]

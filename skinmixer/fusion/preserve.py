@@ -9,9 +9,11 @@ behind are dropped. Whole-decided components (props, separate pieces) are kept a
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from ..geometry import native
 from ..geometry.components import face_components
+from ..geometry.edges import face_edges, unique_pairs
 from ..model import Model
 from ..options import FusionParams
 from .field import ModelField, blend, sample
@@ -57,11 +59,10 @@ def preserved_faces(mi: int, models: list[Model], pres: list[ModelPresence], fie
         near[idx] = d <= params.near * h
         graft = np.ones(len(idx), dtype=bool)
         if lines is not None:
-            from scipy.spatial import cKDTree
             r = (params.meet + params.keep_near) * h
-            d, _ = cKDTree(lines).query(V[tri[idx]].reshape(-1, 3), distance_upper_bound=r) if len(lines) else \
-                (np.full(3 * len(idx), np.inf), None)
-            graft = np.isfinite(d).reshape(-1, 3).any(axis=1)
+            dl = cKDTree(lines).query(V[tri[idx]].reshape(-1, 3), distance_upper_bound=r)[0] if len(lines) else \
+                np.full(3 * len(idx), np.inf)
+            graft = np.isfinite(dl).reshape(-1, 3).any(axis=1)
         corners = V[tri[idx[graft]]].reshape(-1, 3)
         for j in np.nonzero(linked[mi])[0]:
             other = _kept_side(pres[j])
@@ -75,7 +76,6 @@ def preserved_faces(mi: int, models: list[Model], pres: list[ModelPresence], fie
 def half_lines(model: Model, p: ModelPresence) -> np.ndarray:
     """(k, 3) where the presence of the blended faces crosses 1/2: the points on their edges
     (linearly interpolated) and the vertices at exactly 1/2."""
-    from ..geometry.edges import face_edges, unique_pairs
     tris = p.tris[p.decided < 0]
     if not len(tris):
         return np.zeros((0, 3))
