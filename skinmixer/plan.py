@@ -18,6 +18,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import shortest_path
 
 from .contact import BRIDGE, TOUCH, contact
+from .geometry.edges import face_edges, weld_by_position
 from .model import Model, Skeleton
 from .normalize import height, normalize
 from .options import BoneMapOptions
@@ -256,7 +257,6 @@ def _orphans(model: Model, gone: np.ndarray) -> np.ndarray:
     feet off the root as IK targets: removing a spider's or a rat's leg left its foot
     floating, with a junction closing it. Taken again until none is added (a toe under
     the foot)."""
-    from .geometry.edges import face_edges, weld_by_position
     T = model.mesh.triangles
     V = len(model.mesh.positions)
     out = np.zeros(len(gone), dtype=bool)

@@ -13,7 +13,7 @@ from scipy.spatial import cKDTree
 
 from ..geometry import native
 from ..geometry.components import face_components
-from ..geometry.edges import face_edges, unique_pairs
+from ..geometry.isoline import isoline_points
 from ..model import Model
 from ..options import FusionParams
 from .field import ModelField, blend, sample
@@ -74,18 +74,9 @@ def preserved_faces(mi: int, models: list[Model], pres: list[ModelPresence], fie
 
 
 def half_lines(model: Model, p: ModelPresence) -> np.ndarray:
-    """(k, 3) where the presence of the blended faces crosses 1/2: the points on their edges
-    (linearly interpolated) and the vertices at exactly 1/2."""
+    """(k, 3) where the presence of the blended faces crosses 1/2 (:func:`isoline_points`)."""
     tris = p.tris[p.decided < 0]
-    if not len(tris):
-        return np.zeros((0, 3))
-    V, q = model.mesh.positions, p.presence - 0.5
-    e = unique_pairs(face_edges(tris, sort=True))
-    a, b = q[e[:, 0]], q[e[:, 1]]
-    cross = a * b < 0
-    t = (a[cross] / (a[cross] - b[cross]))[:, None]
-    on = np.unique(tris[q[tris] == 0])
-    return np.vstack([V[e[cross, 0]] + t * (V[e[cross, 1]] - V[e[cross, 0]]), V[on]])
+    return isoline_points(model.mesh.positions, tris, p.presence) if len(tris) else np.zeros((0, 3))
 
 
 def _kept_side(p: ModelPresence) -> np.ndarray:
